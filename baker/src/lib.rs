@@ -1,0 +1,6 @@
+//! # fiberlut-bake
+//!
+//! The offline side of fiberlut: shared fiber physics in f64, the analytic fiber models,
+//! (later) the Monte Carlo ground truth, the baker and the reports.
+pub mod model;
+pub mod physics;
