@@ -9,6 +9,8 @@ use fiberlut::{Angles, FiberParams, Lobe, Rgb};
 
 use crate::physics::quadrature::GaussLegendre;
 
+pub mod deon14;
+
 /// One lobe's contribution at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct LobeValue {
