@@ -925,3 +925,26 @@ fn first_order_widths_match_sampled_slopes_through_exact_tracer() {
     // The R azimuthal width is the seed's √2 β (a mirror doubles the in-plane slope).
     assert!((Chain::new(0.7, 0.3, 1.55).sigma_phi(0, 0.1) - 2f64.sqrt() * 0.1).abs() < 1e-15);
 }
+
+#[test]
+fn widths_agree_with_independent_rough_cylinder_mc() {
+    // physics.md §5.6: microfacet MC at η = 1.55, β = 0.08, θi = 0.3, alpha = 0, θ-sd per φ
+    // bin, ±2% noise on widths. The model's √v (first order, mixed over h) must agree to 4%.
+    let m = model(1.55, 0.08, 0.0, 0.0);
+    let rows = [
+        (0usize, 0.13, 0.112),
+        (0, 1.44, 0.085),
+        (0, 2.49, 0.036),
+        (1, 3.01, 0.0480),
+        (1, 2.49, 0.057),
+        (1, 1.96, 0.073),
+        (2, 0.13, 0.176),
+    ];
+    for (p, phi, mc) in rows {
+        let got = m.lobe_params(0.3, phi)[p].v.sqrt();
+        assert!(
+            (got / mc - 1.0).abs() < 0.04,
+            "p={p} φ={phi}: √v {got} vs MC {mc}"
+        );
+    }
+}
