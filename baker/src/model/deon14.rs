@@ -89,6 +89,9 @@ pub const V_CAP: f64 = 1e6;
 /// relative ripple of 2 e^{−2π²} ≈ 5e-9 (Poisson summation).
 const KERNEL_FLOOR: f64 = 1.0;
 
+/// Absolute lower bound of any node kernel's width, radians.
+const SIGMA_MIN: f64 = 1e-9;
+
 /// Physics-convention tilt: the axial lean of the outward mesonormal, positive toward +u
 /// (tip). Contract alpha is positive toward the root, so this is −alpha (contract.md §1).
 fn lean(alpha: f64) -> f64 {
@@ -335,7 +338,9 @@ impl Deon14 {
             let mut phi = [0.0; 3];
             for q in 0..3 {
                 let spacing = KERNEL_FLOOR * ch.dphi_dgamma[q].abs() * dg;
-                sigma[q] = ch.sigma_phi(q, p.beta).max(spacing);
+                // SIGMA_MIN only guards β = 0 at a node sitting exactly on a TRT caustic
+                // (dΦ/dγ = 0), where both widths vanish.
+                sigma[q] = ch.sigma_phi(q, p.beta).max(spacing).max(SIGMA_MIN);
                 phi[q] = wrap_angle(ch.phi[q]);
             }
             let mut theta = [0.0; 4];

@@ -729,7 +729,7 @@ fn robust_on_extreme_grid() {
     let phis = [0.0, PI / 2.0, -PI / 2.0, PI, -PI];
     let mut evals = 0;
     for &eta in &[1.01, 1.55, 3.0] {
-        for &beta in &[1e-3, 0.3, 1.0] {
+        for &beta in &[0.0, 1e-3, 0.3, 1.0] {
             for &alpha in &[-10.0, 0.0, 10.0] {
                 for &sa in &[0.0, 1e3] {
                     let m = model(eta, beta, alpha, sa);
@@ -764,7 +764,7 @@ fn robust_on_extreme_grid() {
             }
         }
     }
-    assert_eq!(evals, 3 * 3 * 3 * 2 * 5 * 5 * 5);
+    assert_eq!(evals, 3 * 4 * 3 * 2 * 5 * 5 * 5);
     // β = 0 (a smooth fiber) is legal and stays finite.
     let m = model(1.55, 0.0, 2.0, 0.0);
     let s = m.eval(&Angles::new(0.3, -0.3, 1.0).unwrap());
