@@ -5,6 +5,11 @@
 //! variance where the model has them. Angles are radians and follow
 //! [`fiberlut::conventions`]; no model redefines an angle.
 
+pub mod baseline;
+pub mod chiang16;
+pub mod deon11;
+pub mod marschner03;
+
 use fiberlut::{Angles, FiberParams, Lobe, Rgb};
 
 use crate::physics::quadrature::GaussLegendre;
