@@ -228,7 +228,8 @@ mod tests {
     /// β_m, β_n ∈ {0.1, …, 0.9}: total albedo = 1 ± 1e-2.
     ///
     /// FAILS for this model as specified (attenuation at θd): the worst case is W = 0.7518 at
-    /// β_m = 0.5, θi = 85° (W does not depend on β_n). Wide longitudinal lobes at grazing
+    /// β_m = 0.5, θi = 85° (W does not depend on β_n); the trait's generic quadrature of
+    /// `eval` (default `AlbedoQuadrature`) gives 0.7518 there too. Wide longitudinal lobes at grazing
     /// incidence reach θo far from −θi, where A_p(θd) redistributes energy between lobes whose
     /// M_p differ in width, so Σ_p ∫M_p Ē_p(θd) ≠ 1. Ignored so the suite stays green; run it
     /// with `--ignored` to reproduce the figures. `furnace_exact_in_narrow_limit` checks the

@@ -32,7 +32,7 @@
 //!   g a unit-area Gaussian of the wrapped difference. The fade t = 1 − smoothstep (the
 //!   glint fades out as the caustic disappears beyond η′ = 2) follows public ports of the
 //!   paper (e.g. Image Engine Cortex's `ieMarschnerNTRT`); the paper's own fade formula was
-//!   not re-read here [unverified], as physics.md §2.1 notes.
+//!   not re-read here (unverified), as physics.md §2.1 notes.
 //! * Not modelled: eccentricity (Marschner's per-φ_h modulation of η for TRT), because every
 //!   model here is a circular fiber parameterized by the relative azimuth only; orders p ≥ 3
 //!   (the `res` lobe is zero, as published).
