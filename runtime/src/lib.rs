@@ -1,21 +1,35 @@
 //! # fiberlut
 //!
 //! The embeddable runtime of the fiberlut project: conventions, the shared longitudinal lobe,
-//! and (as the crate grows) zero-copy loading, evaluation and exact importance sampling of
-//! baked fiber scattering tables.
+//! zero-copy loading of `.flut` tables ([`Lut::from_bytes`]), evaluation, exact importance
+//! sampling and LOD ([`Material`]), and (with `std`) the table builder ([`builder`]), the
+//! single writer of the format (docs/format.md, docs/runtime.md).
 //!
-//! The core is `no_std` + `alloc`; the `std` feature (default) adds `std::error::Error` impls.
+//! The core is `no_std` + `alloc`; the `std` feature (default) adds `std::error::Error` impls
+//! and the builder.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
+// `!(x > 0.0)` is used on purpose: unlike `x <= 0.0` it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 extern crate alloc;
 
+pub mod aligned;
+#[allow(clippy::excessive_precision)] // pre-existing constants, kept verbatim
 pub mod bessel;
+#[cfg(feature = "std")]
+pub mod builder;
+#[allow(clippy::nonminimal_bool)] // pre-existing code, kept verbatim
 pub mod conventions;
+pub mod format;
 pub mod longitudinal;
+pub mod lut;
 pub mod real;
 
+pub use aligned::{Aligned64, AlignedBytes};
 pub use conventions::{
     angles_from_world, wrap_angle, Angles, FiberParams, InvalidInput, Lobe, LobeMask, Rgb,
 };
+pub use format::{LoadError, Representation};
+pub use lut::{Albedo, Eval, LobeShape, Lod, Lut, Material, Query, Sample, WorldSample};
 pub use real::Real;

@@ -1,0 +1,282 @@
+//! The file format: round trip, metadata, corrupted and hostile files.
+
+mod common;
+
+use common::*;
+use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec, NodePoint};
+use fiberlut::format::{fnv1a64, Header, HEADER_LEN};
+use fiberlut::{AlignedBytes, LoadError, Lobe, LobeMask, Lut, Query, Rgb};
+
+fn small_table() -> Vec<u8> {
+    let mut spec = MaterialSpec::new("small", "analytic-test");
+    spec.theta_i.nodes = 3;
+    spec.phi_nodes = 3;
+    spec.lobes = LobeMask::only(Lobe::R).with(Lobe::Tt);
+    let m = TestModel::narrow();
+    let mut b = LutBuilder::new(provenance());
+    b.add_lobe_material(&spec, |p: &NodePoint| m.lobes(p.theta_i, p.phi, m.beta))
+        .unwrap();
+    b.to_bytes().unwrap()
+}
+
+fn load(bytes: &[u8]) -> Result<(), LoadError> {
+    let a = AlignedBytes::copy_from(bytes);
+    let lut = Lut::from_bytes(a.as_bytes())?;
+    // Whatever loads must evaluate and sample without panicking.
+    let q = Query::FULL;
+    for m in lut.materials() {
+        let e = m.eval(&q, 0.3, -0.2, 1.0);
+        assert!(e.total.is_finite());
+        let _ = m.sample(&q, 0.3, [0.5, 0.5, 0.5]);
+        let _ = m.albedo(&q, -1.5);
+    }
+    Ok(())
+}
+
+#[test]
+fn round_trip_metadata() {
+    let bytes = small_table();
+    load(&bytes).unwrap();
+    let a = AlignedBytes::copy_from(&bytes);
+    let lut = Lut::from_bytes(a.as_bytes()).unwrap();
+    let m = &lut.materials()[0];
+    assert_eq!(m.name(), "small");
+    assert_eq!(m.meta().model, "analytic-test");
+    assert_eq!(m.lobes(), LobeMask::only(Lobe::R).with(Lobe::Tt));
+    assert_eq!(m.meta().axes.len(), 2);
+    assert_eq!(lut.metadata().provenance.baker, "fiberlut tests");
+    assert_eq!(lut.file_len(), bytes.len());
+    assert_eq!(m.table_bytes(), 2 * 3 * 3 * 5 * 2);
+    assert!(lut.material("small").is_some() && lut.material("nope").is_none());
+    // Arrays are 64-byte aligned in the file.
+    assert_eq!(Header::parse(&bytes).unwrap().payload_offset % 64, 0);
+}
+
+#[test]
+fn views_are_zero_copy() {
+    // The material's values come from the buffer: changing the buffer (and fixing the
+    // checksum) changes what eval returns.
+    let bytes = small_table();
+    let h = Header::parse(&bytes).unwrap();
+    let mut a = AlignedBytes::copy_from(&bytes);
+    let e0 = {
+        let lut = Lut::from_bytes(a.as_bytes()).unwrap();
+        lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total
+    };
+    let po = h.payload_offset as usize;
+    // Double N_R (f16 at element 0..3 of every record): set the sign-less exponent +1.
+    {
+        let buf = a.as_bytes_mut();
+        for rec in 0..9 {
+            for c in 0..3 {
+                let o = po + (rec * 5 + c) * 2;
+                let v = half::f16::from_le_bytes([buf[o], buf[o + 1]]);
+                let w = half::f16::from_f32(v.to_f32() * 2.0).to_le_bytes();
+                buf[o] = w[0];
+                buf[o + 1] = w[1];
+            }
+        }
+        let ph = fnv1a64(&buf[po..]);
+        let mut h2 = h;
+        h2.payload_hash = ph;
+        buf[..HEADER_LEN].copy_from_slice(&h2.to_bytes());
+    }
+    let lut = Lut::from_bytes(a.as_bytes()).unwrap();
+    let e1 = lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total;
+    assert!(e1.mean() > e0.mean() * 1.2, "{e0:?} {e1:?}");
+}
+
+#[test]
+fn every_truncation_fails() {
+    let bytes = small_table();
+    for n in 0..bytes.len() {
+        let r = load(&bytes[..n]);
+        assert!(r.is_err(), "truncation to {n} bytes loaded");
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(matches!(
+        load(&longer),
+        Err(LoadError::LengthMismatch { .. })
+    ));
+}
+
+#[test]
+fn every_bit_flip_fails() {
+    let bytes = small_table();
+    // Header, metadata and padding, and the payload too.
+    for i in 0..bytes.len() {
+        for bit in 0..8 {
+            let mut b = bytes.clone();
+            b[i] ^= 1 << bit;
+            let r = load(&b);
+            assert!(r.is_err(), "flip of byte {i} bit {bit} loaded");
+            let msg = r.unwrap_err().to_string();
+            assert!(!msg.is_empty());
+        }
+    }
+}
+
+/// Rewrite the metadata/payload hashes and the header hash so that only validation can
+/// catch a mutation.
+fn rehash(b: &mut [u8]) {
+    let Ok(mut h) = Header::parse_unchecked(b) else {
+        return;
+    };
+    let mo = h.metadata_offset as usize;
+    let me = mo.saturating_add(h.metadata_len as usize).min(b.len());
+    let po = (h.payload_offset as usize).min(b.len());
+    h.metadata_hash = fnv1a64(&b[mo.min(me)..me]);
+    h.payload_hash = fnv1a64(&b[po..]);
+    b[..HEADER_LEN].copy_from_slice(&h.to_bytes());
+}
+
+trait ParseUnchecked {
+    fn parse_unchecked(b: &[u8]) -> Result<Header, ()>;
+}
+
+impl ParseUnchecked for Header {
+    fn parse_unchecked(b: &[u8]) -> Result<Header, ()> {
+        if b.len() < HEADER_LEN {
+            return Err(());
+        }
+        let u32_at = |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
+        let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
+        Ok(Header {
+            version: u32_at(8),
+            flags: u32_at(20),
+            metadata_offset: u64_at(24),
+            metadata_len: u64_at(32),
+            payload_offset: u64_at(40),
+            payload_len: u64_at(48),
+            metadata_hash: u64_at(56),
+            payload_hash: u64_at(64),
+        })
+    }
+}
+
+#[test]
+fn rehashed_mutations_never_panic() {
+    // Hostile files with valid checksums: every metadata byte replaced by several values,
+    // and payload values replaced by NaN, ∞, negatives and huge numbers. Each must either
+    // load (and then evaluate without panicking) or give a LoadError.
+    let bytes = small_table();
+    let h = Header::parse(&bytes).unwrap();
+    let (mo, me) = (HEADER_LEN, HEADER_LEN + h.metadata_len as usize);
+    let mut loaded = 0;
+    let mut rejected = 0;
+    for i in mo..me {
+        for v in [
+            0u8,
+            1,
+            2,
+            0x7f,
+            0x80,
+            0xff,
+            bytes[i] ^ 1,
+            bytes[i].wrapping_add(1),
+        ] {
+            let mut b = bytes.clone();
+            b[i] = v;
+            rehash(&mut b);
+            match load(&b) {
+                Ok(()) => loaded += 1,
+                Err(_) => rejected += 1,
+            }
+        }
+    }
+    let po = h.payload_offset as usize;
+    for i in (po..bytes.len()).step_by(2) {
+        for v in [0x7e00u16, 0x7c00, 0xfc00, 0xbc00, 0x7bff, 0x0001] {
+            let mut b = bytes.clone();
+            b[i..i + 2].copy_from_slice(&v.to_le_bytes());
+            rehash(&mut b);
+            match load(&b) {
+                Ok(()) => loaded += 1,
+                Err(_) => rejected += 1,
+            }
+        }
+    }
+    assert!(
+        rejected > 0 && loaded > 0,
+        "loaded {loaded} rejected {rejected}"
+    );
+    eprintln!("rehashed mutations: {loaded} loaded, {rejected} rejected, none panicked");
+}
+
+#[test]
+fn bad_values_are_rejected() {
+    let bytes = small_table();
+    let h = Header::parse(&bytes).unwrap();
+    let po = h.payload_offset as usize;
+    for (elem, v, what) in [
+        (0usize, f32::NAN, "not finite"),
+        (1, -1.0, "negative"),
+        (3, 2.0, "cone"),
+        (4, 40.0, "ln v"),
+    ] {
+        let mut b = bytes.clone();
+        let o = po + elem * 2;
+        b[o..o + 2].copy_from_slice(&half::f16::from_f32(v).to_le_bytes());
+        rehash(&mut b);
+        let e = load(&b).unwrap_err();
+        assert!(matches!(e, LoadError::BadValue { .. }), "{e}");
+        assert!(e.to_string().contains(what), "{e}");
+    }
+}
+
+#[test]
+fn misaligned_buffer_is_an_error() {
+    let bytes = small_table();
+    let mut buf = AlignedBytes::copy_from(&[vec![0u8], bytes.clone()].concat());
+    let e = Lut::from_bytes(&buf.as_bytes_mut()[1..]).unwrap_err();
+    assert!(matches!(e, LoadError::Misaligned { .. }), "{e}");
+    assert!(e.to_string().contains("aligned"));
+}
+
+#[test]
+fn builder_rejects_bad_values() {
+    let spec = MaterialSpec::new("bad", "x");
+    let mut b = LutBuilder::new(provenance());
+    let r = b.add_lobe_material(&spec, |_| {
+        [LobeNode {
+            n: Rgb::new(-1.0, 0.0, 0.0),
+            theta_cone: 0.0,
+            v: 0.1,
+        }; 4]
+    });
+    assert!(r.is_err());
+    let r = b.add_dense_material(&spec, |_| [Rgb::new(f64::NAN, 0.0, 0.0); 4]);
+    assert!(r.is_err());
+    assert!(b.to_bytes().is_err(), "no materials");
+}
+
+#[test]
+fn multi_material_file() {
+    let m = TestModel::rough();
+    let mut b = LutBuilder::new(provenance());
+    let s1 = MaterialSpec::new("one", "analytic-test");
+    let mut s2 = MaterialSpec::new("two", "analytic-test");
+    s2.theta_o_nodes = 8;
+    s2.theta_i.nodes = 4;
+    s2.phi_nodes = 5;
+    b.add_lobe_material(&s1, |p| m.lobes(p.theta_i, p.phi, m.beta))
+        .unwrap();
+    b.add_dense_material(&s2, |p| m.s(p.theta_i, p.theta_o, p.phi, m.beta))
+        .unwrap();
+    let a = b.to_aligned().unwrap();
+    let lut = Lut::from_bytes(a.as_bytes()).unwrap();
+    assert_eq!(lut.materials().len(), 2);
+    assert_eq!(
+        lut.materials()[1].representation(),
+        fiberlut::Representation::Dense
+    );
+    let one = lut.material("one").unwrap();
+    assert_eq!(one.table_bytes(), 4 * 32 * 33 * 5 * 2);
+    eprintln!(
+        "default lobe-form material: {} bytes of table, file {} bytes",
+        one.table_bytes(),
+        lut.file_len()
+    );
+    assert!(one.table_bytes() <= 64 * 1024);
+}
