@@ -280,3 +280,10 @@ fn multi_material_file() {
     );
     assert!(one.table_bytes() <= 64 * 1024);
 }
+
+#[test]
+fn write_example_files() {
+    // Written for external readers (docs/format.md is checked against them by hand).
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    std::fs::write(dir.join("small.flut"), small_table()).unwrap();
+}
