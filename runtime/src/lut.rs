@@ -299,6 +299,44 @@ fn mean3(a: f32, b: f32, c: f32) -> f32 {
     (a + b + c) * (1.0 / 3.0)
 }
 
+/// M_c(θo | θc, v) in f32 with one exp: the same formula and I₀ polynomials as
+/// [`longitudinal::mc`] (A&S 9.8.1/9.8.2), written in linear rather than log form,
+///   M_c = κ / (1 − e^{−2κ}) · e^{−2κ sin²((θo − θc)/2)} · e^{−a} I₀(a),  a = κ cos θc cos θo,
+/// with the normalization's correction dropped where it is below f32 resolution (κ > 9).
+#[inline]
+fn mc_fast(theta_o: f32, cos_o: f32, theta_c: f32, v: f32) -> f32 {
+    let v = v.clamp_to(longitudinal::V_MIN as f32, longitudinal::V_MAX as f32);
+    let k = 1.0 / v;
+    let s = ((theta_o - theta_c) * 0.5).sin();
+    let a = k * theta_c.cos().max(0.0) * cos_o;
+    let norm = if k > 9.0 {
+        k
+    } else {
+        k / (-(-2.0 * k).exp_m1())
+    };
+    let e = -2.0 * k * s * s;
+    if a <= 3.75 {
+        let t = a / 3.75;
+        let t2 = t * t;
+        let p = t2
+            * (3.515_623
+                + t2 * (3.089_942_4
+                    + t2 * (1.206_749_2
+                        + t2 * (0.265_973_2 + t2 * (0.036_076_8 + t2 * 0.004_581_3)))));
+        norm * (e - a).exp() * (1.0 + p)
+    } else {
+        let t = 3.75 / a;
+        let p = 0.398_942_3
+            + t * (0.013_285_92
+                + t * (0.002_253_19
+                    + t * (-0.001_575_65
+                        + t * (0.009_162_81
+                            + t * (-0.020_577_06
+                                + t * (0.026_355_37 + t * (-0.016_476_33 + t * 0.003_923_77)))))));
+        norm * e.exp() * p / a.sqrt()
+    }
+}
+
 /// Invert the CDF of the density ∝ (1 − t)a + tb on [0, 1] (a, b ≥ 0).
 #[inline]
 fn sample_linear(u: f32, a: f32, b: f32) -> f32 {
@@ -854,6 +892,7 @@ impl<'a> Material<'a> {
             let b = lod.blur.clamp_to(0.0, 1e3);
             b * b
         };
+        let cos_o = p.theta_o.cos().max(0.0);
         for s in 0..self.n_slots {
             let lobe = self.slot_lobe[s];
             total_weight += self.slot_weight(s, &p.corners);
@@ -865,7 +904,7 @@ impl<'a> Material<'a> {
                 Representation::Lobe => {
                     let r = self.lobe_record(s, &p.corners, p.pj, p.pt);
                     let var = r[4].exp() + blur2;
-                    let m = longitudinal::mc(p.theta_o, r[3], var);
+                    let m = mc_fast(p.theta_o, cos_o, r[3], var);
                     kept_mean += mean3(r[0], r[1], r[2]) * m;
                     Rgb([r[0] * m, r[1] * m, r[2] * m])
                 }
@@ -1172,5 +1211,33 @@ impl<'a> Material<'a> {
             ct * (cp * a[2] + sp * b[2]) + st * uu[2],
         ];
         Some(WorldSample { wo, sample: s })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mc_fast_matches_longitudinal_mc() {
+        let mut worst = 0.0f64;
+        for &v in &[
+            1e-10f32, 1e-6, 1e-4, 1e-3, 0.01, 0.05, 0.1, 0.11, 0.3, 1.0, 3.0, 30.0, 1e12,
+        ] {
+            for ic in -20..=20 {
+                let tc = ic as f32 * 0.078;
+                for io in -40..=40 {
+                    let to = (io as f32 * 0.0393).clamp_to(-HALF_PI, HALF_PI);
+                    let a = longitudinal::mc(to as f64, tc as f64, v as f64);
+                    let b = mc_fast(to, to.cos().max(0.0), tc, v) as f64;
+                    let scale = a.max(1e-3 * longitudinal::mc(tc as f64, tc as f64, v as f64));
+                    let r = (a - b).abs() / scale;
+                    worst = worst.max(r);
+                    assert!(r < 2e-5, "v {v} θc {tc} θo {to}: {a} vs {b}");
+                }
+            }
+        }
+        assert!(worst > 0.0);
+        eprintln!("mc_fast worst relative deviation {worst:.2e}");
     }
 }

@@ -1,0 +1,99 @@
+//! Loading never allocates more than a small multiple of the file size, also for hostile
+//! files with valid checksums (a counting global allocator measures the peak). postcard
+//! ignores a sequence length larger than the remaining input when preallocating, and the
+//! loader sizes every derived table from counts already checked against the array lengths.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::*;
+use fiberlut::format::{fnv1a64, Header, HEADER_LEN};
+use fiberlut::{AlignedBytes, Lut};
+
+struct Counting;
+static CUR: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let c = CUR.fetch_add(l.size(), Ordering::SeqCst) + l.size();
+        PEAK.fetch_max(c, Ordering::SeqCst);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        CUR.fetch_sub(l.size(), Ordering::SeqCst);
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+/// Peak bytes allocated during one load (above what was live before).
+fn load_peak(b: &AlignedBytes) -> (usize, bool) {
+    let base = CUR.load(Ordering::SeqCst);
+    PEAK.store(base, Ordering::SeqCst);
+    let ok = Lut::from_bytes(b.as_bytes()).is_ok();
+    (PEAK.load(Ordering::SeqCst) - base, ok)
+}
+
+fn rehash(b: &mut [u8]) {
+    // Recompute from raw fields (Header::parse may reject a mutated file).
+    let u64_at = |b: &[u8], o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
+    let (ml, po) = (u64_at(b, 32) as usize, u64_at(b, 40) as usize);
+    let me = (HEADER_LEN + ml).min(b.len());
+    let mh = fnv1a64(&b[HEADER_LEN..me]);
+    let ph = fnv1a64(&b[po.min(b.len())..]);
+    b[56..64].copy_from_slice(&mh.to_le_bytes());
+    b[64..72].copy_from_slice(&ph.to_le_bytes());
+    let hh = fnv1a64(&b[..72]);
+    b[72..80].copy_from_slice(&hh.to_le_bytes());
+}
+
+#[test]
+fn allocation_is_bounded_by_file_size() {
+    // One test function only: the counter is global, and tests in one binary run in parallel.
+    let good = lobe_table("a", TestModel::rough());
+    let (peak, ok) = load_peak(&good);
+    assert!(ok);
+    let len = good.len();
+    eprintln!("valid {len}-byte file: peak {peak} bytes during load");
+    assert!(peak <= 2 * len + 4096, "{peak} for {len}");
+
+    // Hostile metadata: every byte of the metadata set to 0xff / 0x80 (huge varint lengths)
+    // with valid checksums.
+    let mut spec = fiberlut::builder::MaterialSpec::new("s", "m");
+    spec.theta_i.nodes = 3;
+    spec.phi_nodes = 3;
+    let m = TestModel::narrow();
+    let mut bld = fiberlut::builder::LutBuilder::new(provenance());
+    bld.add_lobe_material(&spec, |p| m.lobes(p.theta_i, p.phi, m.beta))
+        .unwrap();
+    let small = bld.to_bytes().unwrap();
+    let ml = Header::parse(&small).unwrap().metadata_len as usize;
+    let mut worst = 0usize;
+    for i in HEADER_LEN..HEADER_LEN + ml {
+        for v in [0xffu8, 0x80, 0x7f] {
+            let mut b = small.clone();
+            b[i] = v;
+            if i + 1 < HEADER_LEN + ml {
+                b[i + 1] = 0xff;
+            }
+            rehash(&mut b);
+            let a = AlignedBytes::copy_from(&b);
+            let (peak, _) = load_peak(&a);
+            worst = worst.max(peak);
+        }
+    }
+    eprintln!(
+        "hostile {}-byte files: worst peak {worst} bytes during load",
+        small.len()
+    );
+    assert!(
+        worst <= 64 * small.len(),
+        "peak {worst} for a {}-byte file",
+        small.len()
+    );
+}
