@@ -471,7 +471,7 @@ impl LutBuilder {
         let payload_offset = (HEADER_LEN + md_bytes.len()).next_multiple_of(ARRAY_ALIGN);
         let header = Header {
             version: FORMAT_VERSION,
-            flags: 0,
+            material_count: self.materials.len() as u32,
             metadata_offset: HEADER_LEN as u64,
             metadata_len: md_bytes.len() as u64,
             payload_offset: payload_offset as u64,

@@ -206,7 +206,8 @@ pub struct Metadata {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Header {
     pub version: u32,
-    pub flags: u32,
+    /// Number of materials (must equal the metadata's).
+    pub material_count: u32,
     pub metadata_offset: u64,
     pub metadata_len: u64,
     pub payload_offset: u64,
@@ -223,7 +224,7 @@ impl Header {
         b[8..12].copy_from_slice(&self.version.to_le_bytes());
         b[12..16].copy_from_slice(&ENDIAN_TAG.to_le_bytes());
         b[16..20].copy_from_slice(&(HEADER_LEN as u32).to_le_bytes());
-        b[20..24].copy_from_slice(&self.flags.to_le_bytes());
+        b[20..24].copy_from_slice(&self.material_count.to_le_bytes());
         b[24..32].copy_from_slice(&self.metadata_offset.to_le_bytes());
         b[32..40].copy_from_slice(&self.metadata_len.to_le_bytes());
         b[40..48].copy_from_slice(&self.payload_offset.to_le_bytes());
@@ -278,7 +279,7 @@ impl Header {
         }
         let h = Header {
             version,
-            flags: u32_at(20),
+            material_count: u32_at(20),
             metadata_offset: u64_at(24),
             metadata_len: u64_at(32),
             payload_offset: u64_at(40),
@@ -286,8 +287,8 @@ impl Header {
             metadata_hash: u64_at(56),
             payload_hash: u64_at(64),
         };
-        if h.flags != 0 {
-            return Err(LoadError::BadHeader("reserved flags are not zero"));
+        if h.material_count == 0 || h.material_count as usize > MAX_MATERIALS {
+            return Err(LoadError::BadHeader("material count must be 1 to 4096"));
         }
         if h.metadata_offset != HEADER_LEN as u64 {
             return Err(LoadError::BadHeader(

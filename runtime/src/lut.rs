@@ -423,6 +423,11 @@ impl<'a> Lut<'a> {
                 "metadata length exceeds the encoded metadata",
             ));
         }
+        if metadata.materials.len() != h.material_count as usize {
+            return Err(LoadError::BadHeader(
+                "material count differs from the metadata's",
+            ));
+        }
         if metadata.materials.is_empty() || metadata.materials.len() > MAX_MATERIALS {
             return Err(LoadError::Invalid {
                 material: 0,

@@ -144,7 +144,7 @@ impl ParseUnchecked for Header {
         let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
         Ok(Header {
             version: u32_at(8),
-            flags: u32_at(20),
+            material_count: u32_at(20),
             metadata_offset: u64_at(24),
             metadata_len: u64_at(32),
             payload_offset: u64_at(40),
@@ -281,9 +281,27 @@ fn multi_material_file() {
     assert!(one.table_bytes() <= 64 * 1024);
 }
 
+/// The committed fixture, embedded 64-byte aligned.
+static GOLDEN: &[u8] = fiberlut::include_flut!("data/small.flut");
+
 #[test]
-fn write_example_files() {
-    // Written for external readers (docs/format.md is checked against them by hand).
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
-    std::fs::write(dir.join("small.flut"), small_table()).unwrap();
+fn writer_is_reproducible_and_include_flut_loads() {
+    // The builder's bytes are a pure function of the spec and closure (no timestamps, no
+    // hash-map order): they equal the committed fixture. Regenerate it after a deliberate
+    // format change with FIBERLUT_BLESS=1 (and bump the format version).
+    let bytes = small_table();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    if std::env::var_os("FIBERLUT_BLESS").is_some() {
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("small.flut"), &bytes).unwrap();
+        return;
+    }
+    assert!(
+        bytes == GOLDEN,
+        "builder output differs from tests/data/small.flut"
+    );
+    // include_flut! data is aligned, so it loads in place.
+    assert_eq!(GOLDEN.as_ptr() as usize % 64, 0);
+    let lut = Lut::from_bytes(GOLDEN).unwrap();
+    assert_eq!(lut.materials()[0].name(), "small");
 }

@@ -7,7 +7,7 @@ def fnv(bs):
     for x in bs: h = ((h ^ x) * 0x100000001b3) & 0xffffffffffffffff
     return h
 assert b[:8] == b'FIBERLUT'
-ver, tag, hl, flags = struct.unpack_from('<IIII', b, 8)
+ver, tag, hl, count = struct.unpack_from('<IIII', b, 8)
 mo, ml, po, pl, mh, ph, hh = struct.unpack_from('<QQQQQQQ', b, 24)
 assert tag == 0x0A0B0C0D and hl == 80 and hh == fnv(b[:72]) and mh == fnv(b[mo:mo+ml]) and ph == fnv(b[po:])
 assert po + pl == len(b)
@@ -35,7 +35,7 @@ def material():
              mirror=byte(), array=dict(dtype=var(), offset=var(), len=var()))
     return m
 mats = vec(material)
-assert pos == len(md)
+assert pos == len(md) and count == len(mats)
 print(prov)
 for m in mats:
     print(m['name'], m['model'], m['params'], m['repr'], m['lobes'], m['axes'], m['mirror'], m['array'])
