@@ -1219,6 +1219,43 @@ impl<'a> Material<'a> {
     }
 }
 
+#[cfg(feature = "glam")]
+impl Material<'_> {
+    /// [`Material::eval_world`] with glam vectors.
+    pub fn eval_vec3(
+        &self,
+        q: &Query,
+        u: glam::Vec3,
+        wi: glam::Vec3,
+        wo: glam::Vec3,
+    ) -> Option<Eval> {
+        self.eval_world(q, u.to_array(), wi.to_array(), wo.to_array())
+    }
+
+    /// [`Material::pdf_world`] with glam vectors.
+    pub fn pdf_vec3(
+        &self,
+        q: &Query,
+        u: glam::Vec3,
+        wi: glam::Vec3,
+        wo: glam::Vec3,
+    ) -> Option<f32> {
+        self.pdf_world(q, u.to_array(), wi.to_array(), wo.to_array())
+    }
+
+    /// [`Material::sample_world`] with glam vectors; `wo` of the result converts with
+    /// `glam::Vec3::from_array`.
+    pub fn sample_vec3(
+        &self,
+        q: &Query,
+        u: glam::Vec3,
+        wi: glam::Vec3,
+        rnd: [f32; 3],
+    ) -> Option<WorldSample> {
+        self.sample_world(q, u.to_array(), wi.to_array(), rnd)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

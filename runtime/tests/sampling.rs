@@ -523,3 +523,23 @@ fn table_reproduces_closure_at_nodes() {
         }
     }
 }
+
+#[cfg(feature = "glam")]
+#[test]
+fn glam_helpers_agree() {
+    let bytes = lobe_table("narrow", TestModel::narrow());
+    let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
+    let mat = &lut.materials()[0];
+    let q = Query::FULL;
+    let (u, wi) = (
+        glam::Vec3::new(0.1, 1.0, 0.2),
+        glam::Vec3::new(1.0, 0.3, -0.2),
+    );
+    let s = mat.sample_vec3(&q, u, wi, [0.3, 0.6, 0.9]).unwrap();
+    let wo = glam::Vec3::from_array(s.wo);
+    assert_eq!(
+        mat.eval_vec3(&q, u, wi, wo),
+        mat.eval_world(&q, u.to_array(), wi.to_array(), s.wo)
+    );
+    assert!(mat.pdf_vec3(&q, u, wi, wo).unwrap() > 0.0);
+}
