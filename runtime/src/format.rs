@@ -188,7 +188,7 @@ pub struct MaterialMeta {
     pub representation: Representation,
     /// Stored lobes, as [`crate::Lobe::index`] values, strictly increasing.
     pub lobes: Vec<u8>,
-    /// Axes in storage order: params…, theta_i, [theta_o,] phi (the last varies fastest).
+    /// Axes in storage order: params…, theta_i, (theta_o,) phi (the last varies fastest).
     pub axes: Vec<Axis>,
     /// θi axis covers θi ≥ 0 only; S(−θi, −θo, φ) = S(θi, θo, φ) gives the rest (α = 0).
     pub theta_i_mirror: bool,

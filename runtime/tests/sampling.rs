@@ -119,10 +119,9 @@ fn pdf_and_eval_integrate_to_albedo() {
             let ip = integrate_sphere(mat, &q, ti, |to, phi| mat.pdf(&q, ti, to, phi) as f64);
             let a = mat.albedo(&q, ti).total;
             assert!((ip - 1.0).abs() < 1e-3, "{name} θi {ti}: ∫pdf = {ip}");
+            let ie = integrate_sphere3(mat, &q, ti, |to, phi| mat.eval(&q, ti, to, phi).total.0);
             for c in 0..3 {
-                let ie = integrate_sphere(mat, &q, ti, |to, phi| {
-                    mat.eval(&q, ti, to, phi).total.0[c] as f64
-                });
+                let ie = ie[c];
                 let r = ie / a.0[c] as f64 - 1.0;
                 assert!(
                     r.abs() < 1e-3,
@@ -323,10 +322,9 @@ fn lod_preserves_albedo() {
         let q = Query { params: &[], lod };
         let a = mat.albedo(&full, ti).total;
         let al = mat.albedo(&q, ti);
+        let ie = integrate_sphere3(mat, &q, ti, |to, phi| mat.eval(&q, ti, to, phi).total.0);
         for c in 0..3 {
-            let ie = integrate_sphere(mat, &q, ti, |to, phi| {
-                mat.eval(&q, ti, to, phi).total.0[c] as f64
-            });
+            let ie = ie[c];
             let r = ie / a.0[c] as f64 - 1.0;
             assert!(
                 r.abs() < 1e-3,
@@ -346,22 +344,8 @@ fn lod_preserves_albedo() {
         assert!((sum.mean() / a.mean() - 1.0).abs() < 1e-6);
     };
     for ti in [0.4f32, 0.99 * core::f32::consts::FRAC_PI_2] {
-        for mask in all_masks() {
-            check(
-                mat,
-                Lod {
-                    lobes: mask,
-                    blur: 0.0,
-                },
-                ti,
-            );
-        }
-        for blur in [2f32.to_radians(), 10f32.to_radians()] {
-            for mask in [
-                LobeMask::ALL,
-                LobeMask::only(Lobe::R),
-                LobeMask::only(Lobe::Tt).with(Lobe::Trt),
-            ] {
+        for blur in [0.0, 2f32.to_radians(), 10f32.to_radians()] {
+            for mask in all_masks() {
                 check(mat, Lod { lobes: mask, blur }, ti);
             }
         }

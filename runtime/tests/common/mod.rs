@@ -111,13 +111,24 @@ impl TestModel {
         let mut l = self.raw(ti, phi, beta);
         if self.white {
             // Top up with the residual so that Σ_p ∫ N_p dφ = 1 (exactly for the closure).
-            let n = 4000;
-            let mut sum = 0.0;
-            for i in 0..n {
-                let p = -PI + (i as f64 + 0.5) * 2.0 * PI / n as f64;
-                let r = self.raw(ti, p, beta);
-                sum += (r[0].n.0[0] + r[1].n.0[0] + r[2].n.0[0]) * 2.0 * PI / n as f64;
+            // It depends on θi only: cache it per (θi, β).
+            thread_local! {
+                static CACHE: std::cell::RefCell<std::collections::HashMap<(u64, u64), f64>> =
+                    Default::default();
             }
+            let key = (ti.to_bits(), beta.to_bits());
+            let sum = CACHE.with(|c| {
+                *c.borrow_mut().entry(key).or_insert_with(|| {
+                    let n = 4000;
+                    let mut sum = 0.0;
+                    for i in 0..n {
+                        let p = -PI + (i as f64 + 0.5) * 2.0 * PI / n as f64;
+                        let r = self.raw(ti, p, beta);
+                        sum += (r[0].n.0[0] + r[1].n.0[0] + r[2].n.0[0]) * 2.0 * PI / n as f64;
+                    }
+                    sum
+                })
+            });
             l[3].n = Rgb::splat(((1.0 - sum) / (2.0 * PI)).max(0.0));
         }
         l
@@ -280,6 +291,34 @@ pub fn integrate_sphere(mat: &Material, q: &Query, ti: f32, f: impl Fn(f32, f32)
             }
         }
         total += 2.0 * wphi * inner;
+    }
+    total
+}
+
+/// [`integrate_sphere`] of an RGB integrand, all channels in one pass.
+pub fn integrate_sphere3(
+    mat: &Material,
+    q: &Query,
+    ti: f32,
+    f: impl Fn(f32, f32) -> [f32; 3],
+) -> [f64; 3] {
+    let mut total = [0.0; 3];
+    for (_, phi, wphi) in phi_points(32, phi_nodes(mat)) {
+        let br = theta_breaks(mat, q, ti, phi as f32, 0.01, &[]);
+        let mut inner = [0.0; 3];
+        for s in br.windows(2) {
+            let (m, h) = (0.5 * (s[0] + s[1]), 0.5 * (s[1] - s[0]));
+            for i in 0..3 {
+                let t = m + h * GL_X[i];
+                let v = f(t as f32, phi as f32);
+                for c in 0..3 {
+                    inner[c] += h * GL_W[i] * v[c] as f64 * libm::cos(t);
+                }
+            }
+        }
+        for c in 0..3 {
+            total[c] += 2.0 * wphi * inner[c];
+        }
     }
     total
 }
