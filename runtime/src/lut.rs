@@ -650,6 +650,13 @@ impl<'a> Material<'a> {
             xcdf: Vec::new(),
         };
         mat.derive();
+        // Absurd but finite values (e.g. f32 near its maximum) could overflow the integrals.
+        let finite = mat.node_weight.iter().all(|w| w.is_finite())
+            && mat.node_albedo.iter().all(|a| a.is_finite())
+            && mat.cdf.iter().chain(&mat.xcdf).all(|c| c.is_finite());
+        if !finite {
+            return Err(invalid(m, "table integrals overflow f32"));
+        }
         Ok(mat)
     }
 

@@ -305,3 +305,28 @@ fn writer_is_reproducible_and_include_flut_loads() {
     let lut = Lut::from_bytes(GOLDEN).unwrap();
     assert_eq!(lut.materials()[0].name(), "small");
 }
+
+#[test]
+fn overflowing_integrals_are_rejected() {
+    // Finite f32 values whose φ integral overflows f32.
+    let mut spec = MaterialSpec::new("big", "x");
+    spec.dtype = fiberlut::format::Dtype::F32;
+    spec.theta_i.nodes = 2;
+    spec.phi_nodes = 3;
+    spec.lobes = LobeMask::only(Lobe::R);
+    let mut b = LutBuilder::new(provenance());
+    b.add_lobe_material(&spec, |_| {
+        [LobeNode {
+            n: Rgb::splat(3.0e38),
+            theta_cone: 0.0,
+            v: 0.1,
+        }; 4]
+    })
+    .unwrap();
+    match b.to_bytes() {
+        Err(fiberlut::builder::BuildError::Verify(e)) => {
+            assert!(e.to_string().contains("overflow"), "{e}")
+        }
+        other => panic!("expected a verify error, got {other:?}"),
+    }
+}
