@@ -66,9 +66,19 @@ fn check_exact(name: &str, mat: &Material, q: &Query, n: usize, seed: u64) {
     eprintln!("{name}: exactness worst |w/A − 1| = {worst:.2e} over {n} samples");
 }
 
+/// The χ² tables plus a linear-warp, partial-θi-range, two-lobe table.
+fn more_tables() -> Vec<(&'static str, fiberlut::AlignedBytes)> {
+    let mut t = tables();
+    t.push((
+        "linear_partial",
+        lobe_table_linear_partial(TestModel::narrow()),
+    ));
+    t
+}
+
 #[test]
 fn exact_weights_all_tables() {
-    for (name, bytes) in tables() {
+    for (name, bytes) in more_tables() {
         let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
         let mat = &lut.materials()[0];
         let params = [0.21f32];
@@ -107,7 +117,7 @@ fn exact_weights_grey_per_channel() {
 
 #[test]
 fn pdf_and_eval_integrate_to_albedo() {
-    for (name, bytes) in tables() {
+    for (name, bytes) in more_tables() {
         let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
         let mat = &lut.materials()[0];
         let params = [0.33f32];

@@ -172,6 +172,24 @@ pub fn lobe_table_res(name: &str, model: TestModel, phi_nodes: u32) -> AlignedBy
     b.to_aligned().unwrap()
 }
 
+/// A lobe-form table with θi uniform in θi (linear warp) over a partial range [−1.2, 1.4]
+/// (θi outside is clamped to the axis) and only R, TT.
+pub fn lobe_table_linear_partial(model: TestModel) -> AlignedBytes {
+    let mut spec = MaterialSpec::new("linear_partial", "analytic-test");
+    spec.theta_i.warp = fiberlut::format::Warp::Linear;
+    spec.theta_i.lo = -1.2;
+    spec.theta_i.hi = 1.4;
+    spec.theta_i.nodes = 20;
+    spec.phi_nodes = 41;
+    spec.lobes = LobeMask::only(fiberlut::Lobe::R).with(fiberlut::Lobe::Tt);
+    let mut b = LutBuilder::new(provenance());
+    b.add_lobe_material(&spec, |p: &NodePoint| {
+        model.lobes(p.theta_i, p.phi, model.beta)
+    })
+    .unwrap();
+    b.to_aligned().unwrap()
+}
+
 /// A lobe-form table with a beta axis (3 nodes over [0.03, 0.6]) and f32 storage.
 pub fn lobe_table_beta_axis(model: TestModel) -> AlignedBytes {
     let mut spec = MaterialSpec::new("beta_axis", "analytic-test");
