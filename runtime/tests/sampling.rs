@@ -66,9 +66,19 @@ fn check_exact(name: &str, mat: &Material, q: &Query, n: usize, seed: u64) {
     eprintln!("{name}: exactness worst |w/A − 1| = {worst:.2e} over {n} samples");
 }
 
+/// The χ² tables plus a linear-warp, partial-θi-range, two-lobe table.
+fn more_tables() -> Vec<(&'static str, fiberlut::AlignedBytes)> {
+    let mut t = tables();
+    t.push((
+        "linear_partial",
+        lobe_table_linear_partial(TestModel::narrow()),
+    ));
+    t
+}
+
 #[test]
 fn exact_weights_all_tables() {
-    for (name, bytes) in tables() {
+    for (name, bytes) in more_tables() {
         let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
         let mat = &lut.materials()[0];
         let params = [0.21f32];
@@ -107,7 +117,7 @@ fn exact_weights_grey_per_channel() {
 
 #[test]
 fn pdf_and_eval_integrate_to_albedo() {
-    for (name, bytes) in tables() {
+    for (name, bytes) in more_tables() {
         let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
         let mat = &lut.materials()[0];
         let params = [0.33f32];
@@ -119,10 +129,9 @@ fn pdf_and_eval_integrate_to_albedo() {
             let ip = integrate_sphere(mat, &q, ti, |to, phi| mat.pdf(&q, ti, to, phi) as f64);
             let a = mat.albedo(&q, ti).total;
             assert!((ip - 1.0).abs() < 1e-3, "{name} θi {ti}: ∫pdf = {ip}");
+            let ie = integrate_sphere3(mat, &q, ti, |to, phi| mat.eval(&q, ti, to, phi).total.0);
             for c in 0..3 {
-                let ie = integrate_sphere(mat, &q, ti, |to, phi| {
-                    mat.eval(&q, ti, to, phi).total.0[c] as f64
-                });
+                let ie = ie[c];
                 let r = ie / a.0[c] as f64 - 1.0;
                 assert!(
                     r.abs() < 1e-3,
@@ -323,10 +332,9 @@ fn lod_preserves_albedo() {
         let q = Query { params: &[], lod };
         let a = mat.albedo(&full, ti).total;
         let al = mat.albedo(&q, ti);
+        let ie = integrate_sphere3(mat, &q, ti, |to, phi| mat.eval(&q, ti, to, phi).total.0);
         for c in 0..3 {
-            let ie = integrate_sphere(mat, &q, ti, |to, phi| {
-                mat.eval(&q, ti, to, phi).total.0[c] as f64
-            });
+            let ie = ie[c];
             let r = ie / a.0[c] as f64 - 1.0;
             assert!(
                 r.abs() < 1e-3,
@@ -346,22 +354,8 @@ fn lod_preserves_albedo() {
         assert!((sum.mean() / a.mean() - 1.0).abs() < 1e-6);
     };
     for ti in [0.4f32, 0.99 * core::f32::consts::FRAC_PI_2] {
-        for mask in all_masks() {
-            check(
-                mat,
-                Lod {
-                    lobes: mask,
-                    blur: 0.0,
-                },
-                ti,
-            );
-        }
-        for blur in [2f32.to_radians(), 10f32.to_radians()] {
-            for mask in [
-                LobeMask::ALL,
-                LobeMask::only(Lobe::R),
-                LobeMask::only(Lobe::Tt).with(Lobe::Trt),
-            ] {
+        for blur in [0.0, 2f32.to_radians(), 10f32.to_radians()] {
+            for mask in all_masks() {
                 check(mat, Lod { lobes: mask, blur }, ti);
             }
         }
