@@ -2,6 +2,8 @@
 //!
 //! The offline side of fiberlut: shared fiber physics in f64, the analytic fiber models,
 //! (later) the Monte Carlo ground truth, the baker and the reports.
+pub mod bake;
 pub mod cli;
+pub mod io;
 pub mod model;
 pub mod physics;

@@ -11,11 +11,12 @@ use half::f16;
 
 use crate::aligned::AlignedBytes;
 use crate::conventions::{Lobe, LobeMask, Rgb};
+use crate::format::SIGMA_MAX;
 use crate::format::{
     fnv1a64, ArrayRef, Axis, AxisRole, Dtype, Header, LoadError, MaterialMeta, Metadata, Param,
     Provenance, Representation, Warp, ARRAY_ALIGN, FORMAT_VERSION, HEADER_LEN, MAX_PARAM_AXES,
 };
-use crate::longitudinal::{V_MAX, V_MIN};
+use crate::longitudinal::V_MIN;
 
 /// An axis to build: `nodes` nodes uniform in warp(value) over [lo, hi].
 #[derive(Clone, Debug, PartialEq)]
@@ -76,8 +77,12 @@ pub struct MaterialSpec {
 }
 
 impl MaterialSpec {
-    /// The default resolution: all lobes, θi 32 nodes uniform in sin θi over [−90°, 90°],
-    /// φ 33 nodes over [0, π], θo 32 nodes (dense), f16.
+    /// The default resolution (the baker's too): all lobes, θi 64 nodes uniform in θi over
+    /// [−90°, 90°], φ 33 nodes over [0, π], θo 32 nodes uniform in sin θo (dense), f16.
+    ///
+    /// θi is uniform in the angle, not in sin θi: every lobe's cone follows θi almost
+    /// linearly, and uniform sin θi nodes leave wide gaps at grazing angles (at 32 nodes the
+    /// last gap is 21°), where the interpolated cones then miss by degrees.
     pub fn new(name: &str, model: &str) -> Self {
         let hp = core::f64::consts::FRAC_PI_2;
         MaterialSpec {
@@ -87,10 +92,10 @@ impl MaterialSpec {
             lobes: LobeMask::ALL,
             theta_i: AxisSpec {
                 name: "theta_i".into(),
-                warp: Warp::Sin,
+                warp: Warp::Linear,
                 lo: -hp,
                 hi: hp,
-                nodes: 32,
+                nodes: 64,
             },
             theta_i_mirror: false,
             phi_nodes: 33,
@@ -357,7 +362,7 @@ impl LutBuilder {
         let phi = spec.phi_axis();
         let nphi = phi.nodes as usize;
         // Evaluate once per node, then lay out lobe-major.
-        let mut per_node: Vec<[LobeNode; 4]> = Vec::with_capacity(outer.len() * nphi);
+        let mut per_node: Vec<(f64, [LobeNode; 4])> = Vec::with_capacity(outer.len() * nphi);
         for p in &outer {
             for j in 0..nphi {
                 let mut q = *p;
@@ -381,21 +386,22 @@ impl LutBuilder {
                         return Err(bad("variance is NaN"));
                     }
                 }
-                per_node.push(r);
+                per_node.push((q.theta_i, r));
             }
         }
         let mut values = Vec::with_capacity(lobes.len() * per_node.len() * 5);
         for l in &lobes {
-            for r in &per_node {
+            for (theta_i, r) in &per_node {
                 let n = r[l.index()];
                 values.extend_from_slice(&[
                     n.n.0[0] as f32,
                     n.n.0[1] as f32,
                     n.n.0[2] as f32,
-                    n.theta_cone
+                    // Stored as the offset from the specular cone −θi (format.md §4).
+                    (n.theta_cone
                         .clamp(-core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_2)
-                        as f32,
-                    libm::log(n.v.clamp(V_MIN, V_MAX)) as f32,
+                        + theta_i) as f32,
+                    libm::sqrt(n.v.clamp(V_MIN, SIGMA_MAX * SIGMA_MAX)) as f32,
                 ]);
             }
         }

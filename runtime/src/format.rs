@@ -25,6 +25,9 @@ pub const MAX_METADATA_LEN: u64 = 1 << 24;
 pub const MAX_PARAM_AXES: usize = 3;
 /// Most materials in one file.
 pub const MAX_MATERIALS: usize = 4096;
+/// Largest stored lobe width σ = √v, radians. At σ = 1000 (v = 1e6) M_c is uniform in
+/// sin θo to within 1e-6; it also keeps σ well inside f16 range (65504).
+pub const SIGMA_MAX: f64 = 1000.0;
 /// Most nodes on one axis.
 pub const MAX_NODES: u32 = 1 << 16;
 
@@ -68,7 +71,7 @@ impl Dtype {
 /// How a material's scattering is stored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Representation {
-    /// Per lobe over (params…, θi, φ) nodes: N (RGB), θcone, ln v; S = N · M_c(θo | θcone, v).
+    /// Per lobe over (params…, θi, φ) nodes: N (RGB), θcone, σ = √v; S = N · M_c(θo | θcone, σ²).
     Lobe,
     /// Per lobe over (params…, θi, θo, φ) nodes: S (RGB).
     Dense,

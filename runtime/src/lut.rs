@@ -9,9 +9,9 @@
 //!
 //!   S_p(θi, θo, φ) = Σ_k w_k · S_{p,k}(θo, φ),
 //!
-//! except that the lobe form interpolates the longitudinal parameters (θcone, ln v) rather
+//! except that the lobe form interpolates the longitudinal parameters (θcone, σ = √v) rather
 //! than values: S_p = N_p(θi, φ) · M_c(θo | θcone_p(θi, φ), v_p(θi, φ)) with N_p = Σ_k w_k
-//! N_{p,k}(φ) (piecewise linear in φ) and θcone, ln v multilinear in (outer axes, φ). Because
+//! N_{p,k}(φ) (piecewise linear in φ) and θcone, σ multilinear in (outer axes, φ). Because
 //! M_c is normalized for every (θcone, v), the albedo of lobe p is exactly
 //! Σ_k w_k A_{p,k}, A_{p,k} = ∫_{−π}^{π} N_{p,k} dφ, so the sampler
 //!
@@ -39,8 +39,9 @@ use crate::real::Real;
 const PI: f32 = core::f32::consts::PI;
 const HALF_PI: f32 = core::f32::consts::FRAC_PI_2;
 const INV_4PI: f32 = 1.0 / (4.0 * core::f32::consts::PI);
-/// Bounds of stored ln v (the builder writes ln of v clamped to [V_MIN, V_MAX]).
-const LN_V_RANGE: (f32, f32) = (-24.0, 28.0);
+/// Bounds of the stored lobe width σ = √v (the builder writes √v with v clamped to
+/// [V_MIN, SIGMA_MAX²]; 0 is accepted, M_c clamps v to V_MIN).
+const SIGMA_RANGE: (f32, f32) = (0.0, crate::format::SIGMA_MAX as f32);
 const MAX_CORNERS: usize = 1 << (MAX_PARAM_AXES + 1);
 
 /// Level of detail: which lobes to keep and how much to widen them.
@@ -245,6 +246,9 @@ struct Corners {
     idx: [u32; MAX_CORNERS],
     w: [f32; MAX_CORNERS],
     n: usize,
+    /// The θi the weights were computed for (after the mirror fold): lobe-form cones are
+    /// stored relative to −θi and restored with it.
+    theta_i: f32,
 }
 
 /// A query reduced to table coordinates.
@@ -625,11 +629,11 @@ impl<'a> Material<'a> {
             if c < 3 && v < 0.0 {
                 return Err(bad("negative scattering value"));
             }
-            if c == 3 && v.abs() > HALF_PI + 1e-3 {
-                return Err(bad("cone angle outside [-pi/2, pi/2]"));
+            if c == 3 && v.abs() > PI + 1e-3 {
+                return Err(bad("cone offset theta_cone + theta_i outside [-pi, pi]"));
             }
-            if c == 4 && !(LN_V_RANGE.0..=LN_V_RANGE.1).contains(&v) {
-                return Err(bad("ln v outside [-24, 28]"));
+            if c == 4 && !(SIGMA_RANGE.0..=SIGMA_RANGE.1).contains(&v) {
+                return Err(bad("lobe width sigma outside [0, 1000]"));
             }
         }
         let mut mat = Material {
@@ -758,6 +762,12 @@ impl<'a> Material<'a> {
         m
     }
 
+    /// The material's stored array, element by element in file order (widened to f32, which
+    /// is exact for f16), for exporters that re-emit the very values of the file.
+    pub fn stored_values(&self) -> impl Iterator<Item = f32> + '_ {
+        (0..self.data.len()).map(|i| self.data.get(i))
+    }
+
     /// Bytes of this material's array in the file.
     pub fn table_bytes(&self) -> usize {
         self.meta.array.len as usize * self.meta.array.dtype.size()
@@ -768,6 +778,7 @@ impl<'a> Material<'a> {
             idx: [0; MAX_CORNERS],
             w: [0.0; MAX_CORNERS],
             n: 1,
+            theta_i,
         };
         c.w[0] = 1.0;
         for a in 0..self.n_outer_axes {
@@ -828,7 +839,7 @@ impl<'a> Material<'a> {
         })
     }
 
-    /// Interpolated (N rgb, θcone, ln v) of lobe-form slot s at the point's φ.
+    /// Interpolated (N rgb, θcone, σ) of lobe-form slot s at the point's φ.
     #[inline]
     fn lobe_record(&self, s: usize, c: &Corners, pj: usize, pt: f32) -> [f32; 5] {
         let nphi = self.phi.n;
@@ -844,6 +855,10 @@ impl<'a> Material<'a> {
                 *rc += w0 * self.data.get(base + ch) + w1 * self.data.get(base + 5 + ch);
             }
         }
+        // Channel 3 holds θcone + θi_node (the cone's offset from the specular cone −θi,
+        // small for every lobe, so f16 keeps it precise); interpolating it and subtracting θi
+        // interpolates the cone itself linearly in θi.
+        r[3] = (r[3] - c.theta_i).clamp_to(-HALF_PI, HALF_PI);
         r
     }
 
@@ -915,7 +930,7 @@ impl<'a> Material<'a> {
             let v = match self.repr {
                 Representation::Lobe => {
                     let r = self.lobe_record(s, &p.corners, p.pj, p.pt);
-                    let var = r[4].exp() + blur2;
+                    let var = r[4] * r[4] + blur2;
                     let m = mc_fast(p.theta_o, cos_o, r[3], var);
                     kept_mean += mean3(r[0], r[1], r[2]) * m;
                     Rgb([r[0] * m, r[1] * m, r[2] * m])
@@ -1103,7 +1118,7 @@ impl<'a> Material<'a> {
         let (pj, pt) = self.phi.locate(phi_abs);
         let r = self.lobe_record(s, c, pj, pt);
         let b2 = lod.blur.clamp_to(0.0, 1e3);
-        let var = r[4].exp() + b2 * b2;
+        let var = r[4] * r[4] + b2 * b2;
         let u_rad = if ur < 0.5 { 2.0 * ur } else { 2.0 * ur - 1.0 };
         let to = longitudinal::sample(r[3], var, u_rad, u2);
         (phi_abs, to)
@@ -1153,7 +1168,7 @@ impl<'a> Material<'a> {
             out[lobe.index()] = Some(LobeShape {
                 n: Rgb([r[0], r[1], r[2]]),
                 theta_cone: if flip { -r[3] } else { r[3] },
-                v: r[4].exp() + b * b,
+                v: r[4] * r[4] + b * b,
             });
         }
         out

@@ -3,6 +3,14 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod albedo;
+pub mod bake;
+pub mod eval;
+pub mod inspect;
+pub mod lut;
+pub mod params;
+pub mod sample;
+
 /// fiberlut: precomputed fiber scattering tables.
 #[derive(Parser, Debug)]
 #[command(name = "fiberlut", version, about)]
@@ -12,9 +20,26 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Bake the tables a scene manifest asks for
+    Bake(bake::BakeArgs),
+    /// S per lobe and total at one point, or a batch from --points FILE.csv
+    Eval(eval::EvalArgs),
+    /// Importance samples of a baked table
+    Sample(sample::SampleArgs),
+    /// Per-lobe and total directional albedo by quadrature
+    Albedo(albedo::AlbedoArgs),
+    /// What a table file holds
+    Inspect(inspect::InspectArgs),
+}
 
 /// Run one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Bake(a) => bake::run(a),
+        Command::Eval(a) => eval::run(a),
+        Command::Sample(a) => sample::run(a),
+        Command::Albedo(a) => albedo::run(a),
+        Command::Inspect(a) => inspect::run(a),
+    }
 }

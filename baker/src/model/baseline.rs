@@ -8,37 +8,12 @@
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
-use fiberlut::{wrap_angle, FiberParams, InvalidInput, Rgb};
+use fiberlut::{wrap_angle, FiberParams, Rgb};
 
 use crate::model::{LobeAlbedo, Scattering};
 use crate::physics::quadrature::GaussLegendre;
 
-/// A model parameter that violates contract.md §1. The message names the parameter.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum ModelError {
-    /// A field of [`FiberParams`] failed [`FiberParams::validate`].
-    #[error("invalid parameter `{}`: {} ({})", .0.name, .0.value, .0.requirement)]
-    Param(InvalidInput),
-    /// The near-field offset h is not a finite number in [−1, 1].
-    #[error("invalid parameter `h`: {0} (must be finite and lie in [-1, 1])")]
-    Offset(f64),
-}
-
-impl ModelError {
-    /// The name of the offending parameter (`eta`, `beta_m`, …, `h`).
-    pub fn parameter(&self) -> &'static str {
-        match self {
-            ModelError::Param(e) => e.name,
-            ModelError::Offset(_) => "h",
-        }
-    }
-}
-
-impl From<InvalidInput> for ModelError {
-    fn from(e: InvalidInput) -> Self {
-        ModelError::Param(e)
-    }
-}
+pub use super::ModelError;
 
 /// Validate the parameters (contract.md §1) and, if given, a near-field offset.
 pub fn validate(params: &FiberParams, h: Option<f64>) -> Result<(), ModelError> {

@@ -38,19 +38,7 @@ use crate::physics::attenuation::attenuations;
 use crate::physics::azimuthal::wrapped_gaussian;
 use crate::physics::geometry::Entry;
 
-/// The lobe parameters of one lobe at one (θi, φ): S_p(θo) = `n` · M_c(θo | `cone`, `v`).
-///
-/// These are exactly the quantities a table of this model stores per (θi, φ) node.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct LobeParams {
-    /// Azimuthal density N_p(θi, φ), per radian of φ, RGB. ∫_{−π}^{π} N_p dφ is the lobe's
-    /// albedo.
-    pub n: Rgb<f64>,
-    /// Cone angle θcone_p of the longitudinal lobe, radians, in [−π/2, π/2].
-    pub cone: f64,
-    /// Variance v_p of the longitudinal lobe M_c, radians², ≥ [`v_floor`].
-    pub v: f64,
-}
+pub use super::LobeParams;
 
 /// Resolution of the h-integral: the midpoint rule in γi = arcsin h ∈ [−π/2, π/2].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,16 +55,19 @@ impl Default for Deon14Options {
     }
 }
 
-/// Floor of every lobe variance, radians²: max(1e-4 β², `longitudinal::V_MIN`)
+/// Floor of every lobe variance, radians²: max((1e-5 β)², `longitudinal::V_MIN`)
 /// (physics.md §4.6).
 ///
 /// It matters only for R near φ = π, where the seed's √v_R = √2 β cos(φ/2) goes to 0 while
 /// N_R does not (the rough N_R is a convolution and stays positive through φ = π). The true
 /// lobe there keeps a width of second order in β (physics.md §2.5.1, MC at β = 0.2); the
-/// floor keeps S finite and is reached only within |cos(φ/2)| < 0.00707, i.e. within 0.81° of
-/// φ = π. It also keeps TT/TRT finite where a first-order coefficient happens to vanish.
+/// floor keeps S finite and is reached only within |cos(φ/2)| < 7.1e-6 of φ = π. It is kept
+/// that small so that the seed's width √v_R, linear in cos(φ/2), stays linear up to φ = π:
+/// tables interpolate √v linearly, and a wider floor would put a kink inside the last φ
+/// interval (at 1e-4 β² it cost 4% of the width 1.4° from φ = π). It also keeps TT/TRT finite where
+/// a first-order coefficient happens to vanish.
 pub fn v_floor(beta: f64) -> f64 {
-    (1e-4 * beta * beta).max(longitudinal::V_MIN)
+    (1e-10 * beta * beta).max(longitudinal::V_MIN)
 }
 
 /// Largest first-order variance kept, radians². At grazing θi the first-order TT/TRT θ-variance
@@ -560,6 +551,10 @@ impl FiberModel for Deon14 {
     fn albedo(&self, theta_i: f64) -> LobeAlbedo {
         let theta_i = theta_i.clamp(-FRAC_PI_2, FRAC_PI_2);
         self.with_slice(theta_i, |s, _| s.albedo)
+    }
+
+    fn lobe_params(&self, theta_i: f64, phi: f64) -> Option<[LobeParams; 4]> {
+        Some(Deon14::lobe_params(self, theta_i, phi))
     }
 }
 

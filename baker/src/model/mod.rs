@@ -8,13 +8,43 @@
 pub mod baseline;
 pub mod chiang16;
 pub mod deon11;
+pub mod deon14;
 pub mod marschner03;
+pub mod registry;
 
-use fiberlut::{Angles, FiberParams, Lobe, Rgb};
+use fiberlut::{Angles, FiberParams, InvalidInput, Lobe, Rgb};
 
 use crate::physics::quadrature::GaussLegendre;
 
-pub mod deon14;
+/// Why a model could not be built. The message names the parameter.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A field of [`FiberParams`] failed [`FiberParams::validate`].
+    #[error("invalid {}: {} ({})", .0.name, .0.value, .0.requirement)]
+    Param(InvalidInput),
+    /// The near-field offset h is not a finite number in [−1, 1].
+    #[error("invalid h: {0} (must be finite and lie in [-1, 1])")]
+    Offset(f64),
+    /// `--h` was given for a model without a near field.
+    #[error("model {model} has no near field; drop --h (every model is far field without it)")]
+    NoNearField { model: &'static str },
+}
+
+impl ModelError {
+    /// The name of the offending parameter (`eta`, `beta_m`, …, `h`).
+    pub fn parameter(&self) -> &'static str {
+        match self {
+            ModelError::Param(e) => e.name,
+            ModelError::Offset(_) | ModelError::NoNearField { .. } => "h",
+        }
+    }
+}
+
+impl From<InvalidInput> for ModelError {
+    fn from(e: InvalidInput) -> Self {
+        ModelError::Param(e)
+    }
+}
 
 /// One lobe's contribution at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -43,6 +73,19 @@ impl Scattering {
     }
 }
 
+/// One lobe in the non-separable lobe form at one (θi, φ): S_p(θo) = `n` · M_c(θo | `cone`, `v`)
+/// (physics.md §2.5). These are exactly the quantities a lobe-form table stores per node.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LobeParams {
+    /// Azimuthal density N_p(θi, φ), per radian of φ, RGB. ∫_{−π}^{π} N_p dφ is the lobe's
+    /// albedo.
+    pub n: Rgb<f64>,
+    /// Cone angle θcone_p of the longitudinal lobe, radians, in [−π/2, π/2].
+    pub cone: f64,
+    /// Variance v_p of the longitudinal lobe M_c, radians².
+    pub v: f64,
+}
+
 /// Per-lobe directional albedo ∫ S_p dωo, RGB, indexed by [`Lobe::index`].
 pub type LobeAlbedo = [Rgb<f64>; 4];
 
@@ -59,6 +102,12 @@ pub trait FiberModel: Send + Sync {
     /// quadrature; tests check that).
     fn albedo(&self, theta_i: f64) -> LobeAlbedo {
         integrate_albedo(self, theta_i, &AlbedoQuadrature::default())
+    }
+    /// The model's own lobe-form parameters at (θi, φ), for models built as N·M_c (deon14).
+    /// `None` for models that are not; the baker then moment-matches them
+    /// ([`crate::bake::moments`]).
+    fn lobe_params(&self, _theta_i: f64, _phi: f64) -> Option<[LobeParams; 4]> {
+        None
     }
 }
 

@@ -1,0 +1,85 @@
+//! ns per `eval` (all lobes, RGB) of every analytic model, measured in one run.
+//!
+//! `cargo bench -p fiberlut-bake --bench models`. Each model evaluates the same 2048 random
+//! configurations per repetition; the figure is the median over repetitions of the mean ns
+//! per eval (the machines are shared and noisy, so medians, not means, are reported).
+use std::hint::black_box;
+use std::time::Instant;
+
+use fiberlut::{Angles, FiberParams};
+use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
+
+/// SplitMix64, for reproducible benchmark inputs.
+fn splitmix(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn main() {
+    let mut st = 7u64;
+    let pts: Vec<Angles<f64>> = (0..2048)
+        .map(|_| {
+            let ti = (splitmix(&mut st) * 2.0 - 1.0).asin();
+            let to = (splitmix(&mut st) * 2.0 - 1.0).asin();
+            let phi = (splitmix(&mut st) * 2.0 - 1.0) * std::f64::consts::PI;
+            Angles {
+                theta_i: ti,
+                theta_o: to,
+                phi,
+            }
+        })
+        .collect();
+    let params = FiberParams {
+        sigma_a: fiberlut::Rgb::new(0.2, 0.4, 0.8),
+        ..FiberParams::default()
+    };
+    let mut cases: Vec<(String, ModelKind, ModelOptions)> = ModelKind::ALL
+        .into_iter()
+        .map(|k| {
+            (
+                format!("{} far field", k.name()),
+                k,
+                ModelOptions::default(),
+            )
+        })
+        .collect();
+    cases.push((
+        "chiang16 near field (h = 0.3)".into(),
+        ModelKind::Chiang16,
+        ModelOptions { h: Some(0.3) },
+    ));
+    println!(
+        "{:<34}{:>14}{:>12}{:>12}",
+        "model", "median ns", "min ns", "max ns"
+    );
+    for (label, kind, opt) in cases {
+        let model = build(kind, &params, opt).expect("default parameters are valid");
+        // Repetitions sized so that slow models still finish in a few seconds.
+        let t0 = Instant::now();
+        for a in &pts[..64] {
+            black_box(model.eval(black_box(a)));
+        }
+        let per = t0.elapsed().as_secs_f64() / 64.0;
+        let n_pts = ((0.05 / per) as usize).clamp(16, pts.len());
+        let mut reps: Vec<f64> = (0..15)
+            .map(|_| {
+                let t = Instant::now();
+                for a in &pts[..n_pts] {
+                    black_box(model.eval(black_box(a)));
+                }
+                t.elapsed().as_secs_f64() * 1e9 / n_pts as f64
+            })
+            .collect();
+        reps.sort_by(f64::total_cmp);
+        println!(
+            "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+            label,
+            reps[reps.len() / 2],
+            reps[0],
+            reps[reps.len() - 1]
+        );
+    }
+}

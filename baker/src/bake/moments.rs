@@ -1,0 +1,159 @@
+//! Lobe form from any model: per lobe, the θo-marginal N_p(θi, φ) and the (θcone_p, v_p)
+//! whose M_c reproduces the lobe's first two sin-moments exactly (physics.md §2.5.5).
+//!
+//! For a model whose lobes are already N·M_c (deon14, and chiang16 without tilt) this
+//! recovers its parameters exactly; for any other model it is the moment-matched
+//! non-separable approximation the runtime's lobe form can hold.
+
+use fiberlut::longitudinal::fit_moments;
+use fiberlut::{Angles, Rgb};
+
+use crate::model::{FiberModel, LobeParams};
+use crate::physics::quadrature::adaptive_gk15;
+
+/// One lobe's marginal and moments at one (θi, φ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LobeMoments {
+    /// N_p = ∫ S_p cos θo dθo, RGB, per radian of φ.
+    pub n: Rgb<f64>,
+    /// E[sin θo] under S_p cos θo dθo, weighted by the mean of the RGB channels.
+    pub mean_sin: f64,
+    /// E[sin² θo], likewise.
+    pub mean_sin2: f64,
+}
+
+/// Marginal and sin-moments of every lobe of `model` at (θi, φ), by adaptive Gauss–Kronrod
+/// quadrature over θo ∈ [−π/2, π/2] (64 initial panels, relative tolerance 1e-9).
+pub fn lobe_moments<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [LobeMoments; 4] {
+    let h = core::f64::consts::FRAC_PI_2;
+    // Per lobe: 3 channels of N, then the mean-weighted sin and sin² moments.
+    let v = adaptive_gk15::<20>(
+        |theta_o| {
+            let s = model.eval(&Angles {
+                theta_i,
+                theta_o,
+                phi,
+            });
+            let (sin_o, cos_o) = (theta_o.sin(), theta_o.cos().max(0.0));
+            let mut out = [0.0; 20];
+            for (p, l) in s.lobes.iter().enumerate() {
+                for c in 0..3 {
+                    out[5 * p + c] = l.value.0[c] * cos_o;
+                }
+                let w = l.value.mean() * cos_o;
+                out[5 * p + 3] = w * sin_o;
+                out[5 * p + 4] = w * sin_o * sin_o;
+            }
+            out
+        },
+        -h,
+        h,
+        64,
+        1e-300,
+        1e-9,
+        20_000,
+    );
+    core::array::from_fn(|p| {
+        let n = Rgb([v[5 * p], v[5 * p + 1], v[5 * p + 2]]);
+        let w = n.mean();
+        // An empty lobe has no moments; report the backscatter cone, which
+        // `fit` turns into a harmless lobe (it is multiplied by N = 0).
+        let (m1, m2) = if w > 0.0 {
+            (v[5 * p + 3] / w, v[5 * p + 4] / w)
+        } else {
+            (-theta_i.sin(), theta_i.sin().powi(2))
+        };
+        LobeMoments {
+            n,
+            mean_sin: m1,
+            mean_sin2: m2,
+        }
+    })
+}
+
+/// The M_c that reproduces the moments exactly (physics.md §2.5.5).
+pub fn fit(m: &LobeMoments) -> LobeParams {
+    let f = fit_moments(m.mean_sin, m.mean_sin2);
+    LobeParams {
+        n: m.n,
+        cone: f.theta_c,
+        v: f.v,
+    }
+}
+
+/// The lobe form of any model at (θi, φ): its own parameters where it has them, otherwise
+/// the moment match of each lobe.
+pub fn lobe_form<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [LobeParams; 4] {
+    model
+        .lobe_params(theta_i, phi)
+        .unwrap_or_else(|| lobe_moments(model, theta_i, phi).map(|m| fit(&m)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{LobeValue, Scattering};
+    use fiberlut::longitudinal::mc;
+    use fiberlut::FiberParams;
+
+    /// A model that is exactly N_p(φ)·M_c(θo | θc_p(θi, φ), v_p(θi, φ)).
+    struct Synthetic(FiberParams);
+    impl Synthetic {
+        fn lobe(p: usize, ti: f64, phi: f64) -> (f64, f64, f64) {
+            let n = 0.1 + 0.05 * p as f64 + 0.02 * phi.cos();
+            let tc = -ti + 0.03 * (p as f64 - 1.0) + 0.01 * phi;
+            let v = (0.002 + 0.01 * p as f64) * (1.0 + 0.5 * (phi / 2.0).cos());
+            (n, tc.clamp(-1.5, 1.5), v)
+        }
+    }
+    impl FiberModel for Synthetic {
+        fn name(&self) -> &'static str {
+            "synthetic"
+        }
+        fn params(&self) -> &FiberParams {
+            &self.0
+        }
+        fn eval(&self, a: &Angles<f64>) -> Scattering {
+            let mut s = Scattering::default();
+            for p in 0..4 {
+                let (n, tc, v) = Self::lobe(p, a.theta_i, a.phi);
+                s.lobes[p] = LobeValue {
+                    value: Rgb::new(n, 0.5 * n, 0.25 * n) * mc(a.theta_o, tc, v),
+                    cone: Some(tc),
+                    variance: Some(v),
+                };
+            }
+            s
+        }
+    }
+
+    #[test]
+    fn recovers_exact_lobe_parameters() {
+        let m = Synthetic(FiberParams::default());
+        for &ti in &[0.0, 0.5, 1.2, 1.5] {
+            for &phi in &[0.0, 1.0, 2.5, core::f64::consts::PI] {
+                let mo = lobe_moments(&m, ti, phi);
+                for p in 0..4 {
+                    let (n, tc, v) = Synthetic::lobe(p, ti, phi);
+                    let f = fit(&mo[p]);
+                    assert!(
+                        (f.n.0[0] - n).abs() < 1e-9 * n,
+                        "N p={p} θi={ti} φ={phi}: {} vs {n}",
+                        f.n.0[0]
+                    );
+                    assert!((f.n.0[2] - 0.25 * n).abs() < 1e-9 * n);
+                    assert!(
+                        (f.cone - tc).abs() < 1e-6,
+                        "cone p={p} θi={ti} φ={phi}: {} vs {tc}",
+                        f.cone
+                    );
+                    assert!(
+                        (f.v - v).abs() < 1e-5 * v,
+                        "v p={p} θi={ti} φ={phi}: {} vs {v}",
+                        f.v
+                    );
+                }
+            }
+        }
+    }
+}

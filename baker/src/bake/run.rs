@@ -1,0 +1,449 @@
+//! `fiberlut bake`: from a scene manifest to `.flut`, EXR (and optionally bincode) files,
+//! baking only what changed.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use fiberlut::builder::LutBuilder;
+use fiberlut::format::Provenance;
+use fiberlut::AlignedBytes;
+use serde::Serialize;
+
+use super::cache::{hash_hex, Cache, Entry, OutputRecord};
+use super::manifest::{Format, Manifest, ManifestError, Representation, Source};
+use super::plan::{plan, Job, ResolutionChoice};
+use super::tables::{compute, Res, Table, TableError};
+use super::verify::{held_out_error, HeldOut};
+use crate::io::atomic::{remove_stale_temps, write_atomic};
+
+/// The baker's name and version, recorded in every file's provenance.
+pub const BAKER: &str = concat!("fiberlut-bake ", env!("CARGO_PKG_VERSION"));
+
+/// Resolutions tried, coarse to fine, when a material gives a `tolerance`.
+pub const TOLERANCE_LADDER: [(usize, usize); 6] =
+    [(8, 9), (12, 17), (16, 25), (24, 33), (32, 49), (48, 65)];
+
+/// Options of one bake.
+#[derive(Clone, Debug, Default)]
+pub struct BakeOptions {
+    /// Output folder overriding the manifest's `[output] dir`.
+    pub out: Option<PathBuf>,
+    /// Show a progress bar (only drawn when stderr is a terminal).
+    pub progress: bool,
+}
+
+/// What happened to one material.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Computed and written.
+    Baked,
+    /// Unchanged since the last bake: nothing done.
+    Cached,
+    /// Identical to an earlier material of the manifest: its tables were reused.
+    Duplicate { of: String },
+}
+
+/// One row of the end-of-run summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct MaterialReport {
+    pub name: String,
+    pub model: String,
+    pub representation: String,
+    /// e.g. `32x33` (θi × φ) or `32x64x33` (θi × θo × φ), times parameter nodes.
+    pub resolution: String,
+    pub bytes: usize,
+    /// Estimated relative L2 error of the table against its source (S-weighted), where measured.
+    pub max_error: Option<f64>,
+    pub seconds: f64,
+    pub status: Status,
+    /// What was skipped or collapsed (dropped lobes, symmetric halves, …).
+    pub skipped: Vec<String>,
+    pub files: Vec<String>,
+}
+
+/// Result of a bake.
+#[derive(Clone, Debug, Serialize)]
+pub struct BakeReport {
+    pub out_dir: PathBuf,
+    pub materials: Vec<MaterialReport>,
+}
+
+/// Why a bake failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BakeError {
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+    #[error("cannot read manifest {path}: {source}")]
+    ReadManifest {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("output folder {path}: {source}")]
+    OutDir {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Table(#[from] TableError),
+    #[error("material '{material}': {message}")]
+    Build { material: String, message: String },
+    #[error("format {0:?} needs the baker built with the `bincode` feature")]
+    FormatUnavailable(Format),
+}
+
+/// The hash of everything a material's output depends on: the baker version, the resolved
+/// job (source, parameters at every axis, resolution, lobes, paths, seed) and the formats.
+fn input_hash(job: &Job, formats: &[Format]) -> String {
+    let mut h = blake3::Hasher::new();
+    h.update(BAKER.as_bytes());
+    h.update(&fiberlut::format::FORMAT_VERSION.to_le_bytes());
+    h.update(
+        serde_json::to_string(job)
+            .expect("a job serializes")
+            .as_bytes(),
+    );
+    h.update(format!("{formats:?}").as_bytes());
+    h.finalize().to_hex().to_string()
+}
+
+/// The same hash without the material's name, to find identical materials.
+fn content_hash(job: &Job) -> String {
+    let mut j = job.clone();
+    j.name.clear();
+    input_hash(&j, &[])
+}
+
+/// Bake a manifest file.
+pub fn bake(manifest_path: &Path, opts: &BakeOptions) -> Result<BakeReport, BakeError> {
+    let text =
+        std::fs::read_to_string(manifest_path).map_err(|source| BakeError::ReadManifest {
+            path: manifest_path.display().to_string(),
+            source,
+        })?;
+    let shown = manifest_path.display().to_string();
+    let manifest = Manifest::parse(&text, &shown)?;
+    let jobs = plan(&manifest, &text, &shown)?;
+    let formats = dedup_formats(&manifest.output.formats);
+    for f in &formats {
+        if *f == Format::Bincode && !cfg!(feature = "bincode") {
+            return Err(BakeError::FormatUnavailable(*f));
+        }
+    }
+    let base = manifest_path.parent().unwrap_or(Path::new("."));
+    let out_dir = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| base.join(&manifest.output.dir));
+    let out_err = |source| BakeError::OutDir {
+        path: out_dir.display().to_string(),
+        source,
+    };
+    std::fs::create_dir_all(&out_dir).map_err(out_err)?;
+    // Fail early, before any work, if the folder cannot be written.
+    let probe = out_dir.join(format!(".fiberlut-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(out_err)?;
+    std::fs::remove_file(&probe).map_err(out_err)?;
+    remove_stale_temps(&out_dir).map_err(out_err)?;
+
+    let mut cache = Cache::load(&out_dir);
+    let progress = super::progress::Progress::new(opts.progress, jobs.len());
+    let mut reports: Vec<MaterialReport> = Vec::new();
+    let mut baked: Vec<(String, String, Table, HeldOut)> = Vec::new(); // (content hash, name, table, error)
+    for job in &jobs {
+        progress.start(&job.name);
+        let t0 = Instant::now();
+        let ih = input_hash(job, &formats);
+        let ch = content_hash(job);
+        let model = match job.source {
+            Source::Analytic(k) => k.name().to_string(),
+            Source::Mc => "mc".into(),
+        };
+        if cache.is_fresh(&out_dir, &job.name, &ih) {
+            let files = cache.materials[&job.name]
+                .outputs
+                .iter()
+                .map(|o| o.file.clone())
+                .collect::<Vec<_>>();
+            let bytes = files
+                .iter()
+                .filter(|f| f.ends_with(".flut"))
+                .filter_map(|f| std::fs::metadata(out_dir.join(f)).ok())
+                .map(|m| m.len() as usize)
+                .sum();
+            reports.push(MaterialReport {
+                name: job.name.clone(),
+                model,
+                representation: repr_name(job.representation).into(),
+                resolution: "-".into(),
+                bytes,
+                max_error: None,
+                seconds: t0.elapsed().as_secs_f64(),
+                status: Status::Cached,
+                skipped: vec!["unchanged since the last bake".into()],
+                files,
+            });
+            progress.finish_one();
+            continue;
+        }
+        let (table, err, status) = if let Some((_, first, t, e)) = baked.iter().find(|b| b.0 == ch)
+        {
+            let mut t = t.clone();
+            t.spec.name = job.name.clone();
+            (t, e.clone(), Status::Duplicate { of: first.clone() })
+        } else {
+            let (t, e) = bake_table(job)?;
+            baked.push((ch, job.name.clone(), t.clone(), e.clone()));
+            (t, e, Status::Baked)
+        };
+        let (files, bytes) = write_outputs(&out_dir, job, &table, &formats, &ih)?;
+        let records = files
+            .iter()
+            .map(|f| {
+                std::fs::read(out_dir.join(f)).map(|b| OutputRecord {
+                    file: f.clone(),
+                    blake3: hash_hex(&b),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|source| BakeError::Write {
+                path: out_dir.display().to_string(),
+                source,
+            })?;
+        cache.record(
+            &job.name,
+            Entry {
+                input_hash: ih.clone(),
+                outputs: records,
+            },
+        );
+        cache.save(&out_dir).map_err(|source| BakeError::Write {
+            path: out_dir.join(super::cache::CACHE_FILE).display().to_string(),
+            source,
+        })?;
+        reports.push(MaterialReport {
+            name: job.name.clone(),
+            model,
+            representation: repr_name(job.representation).into(),
+            resolution: resolution_text(&table),
+            bytes,
+            max_error: err.relative_l2,
+            seconds: t0.elapsed().as_secs_f64(),
+            status,
+            skipped: skipped_text(job, &table),
+            files,
+        });
+        progress.finish_one();
+    }
+    progress.done();
+    let names: Vec<&str> = jobs.iter().map(|j| j.name.as_str()).collect();
+    cache.retain(&names);
+    cache.save(&out_dir).map_err(|source| BakeError::Write {
+        path: out_dir.display().to_string(),
+        source,
+    })?;
+    Ok(BakeReport {
+        out_dir,
+        materials: reports,
+    })
+}
+
+fn dedup_formats(f: &[Format]) -> Vec<Format> {
+    let mut v = f.to_vec();
+    v.sort();
+    v.dedup();
+    v
+}
+
+fn repr_name(r: Representation) -> &'static str {
+    match r {
+        Representation::Lobe => "lobe",
+        Representation::Dense => "dense",
+    }
+}
+
+fn resolution_text(t: &Table) -> String {
+    let s = &t.spec;
+    let mut r = match t.values {
+        super::tables::NodeValues::Lobe(_) => format!("{}x{}", s.theta_i.nodes, s.phi_nodes),
+        super::tables::NodeValues::Dense(_) => {
+            format!("{}x{}x{}", s.theta_i.nodes, s.theta_o_nodes, s.phi_nodes)
+        }
+    };
+    for a in &s.param_axes {
+        r.push_str(&format!("x{}{}", a.nodes, a.name));
+    }
+    r
+}
+
+fn skipped_text(job: &Job, t: &Table) -> Vec<String> {
+    let mut v = vec!["phi < 0 (mirror symmetry)".to_string()];
+    if t.spec.theta_i_mirror {
+        v.push("theta_i < 0 (axis reversal, alpha = 0)".into());
+    }
+    if job.axes.is_empty() {
+        v.push("no parameter axes".into());
+    }
+    if !t.dropped.is_empty() {
+        let names: Vec<&str> = t.dropped.iter().map(|l| l.name()).collect();
+        v.push(format!(
+            "lobes {} dropped{}",
+            names.join(", "),
+            if t.folded {
+                " (energy folded into res)"
+            } else {
+                " (energy not kept: res not listed)"
+            }
+        ));
+    }
+    v
+}
+
+/// Compute a material's table at its resolution (or the coarsest one meeting its tolerance)
+/// and measure its error against the source.
+fn bake_table(job: &Job) -> Result<(Table, HeldOut), BakeError> {
+    let dense_o = |t: Option<usize>| t.unwrap_or(64);
+    match job.resolution {
+        ResolutionChoice::Fixed {
+            theta_i,
+            phi,
+            theta_o,
+        } => {
+            let t = compute(
+                job,
+                Res {
+                    theta_i,
+                    phi,
+                    theta_o: dense_o(theta_o),
+                },
+            )?;
+            let bytes = build_flut(&t, "")?;
+            let e = held_out_error(job, bytes.as_bytes(), 0x5eed);
+            Ok((t, e))
+        }
+        ResolutionChoice::Tolerance(tol) => {
+            let mut last = None;
+            for (ti, phi) in TOLERANCE_LADDER {
+                let t = compute(
+                    job,
+                    Res {
+                        theta_i: ti,
+                        phi,
+                        theta_o: 2 * ti,
+                    },
+                )?;
+                let bytes = build_flut(&t, "")?;
+                let e = held_out_error(job, bytes.as_bytes(), 0x5eed);
+                let ok = e.relative_l2.is_some_and(|x| x <= tol);
+                last = Some((t, e));
+                if ok {
+                    break;
+                }
+            }
+            Ok(last.expect("the ladder is not empty"))
+        }
+    }
+}
+
+/// Encode one material as a `.flut` file (loaded back by the builder as a check).
+pub fn build_flut(t: &Table, input_hash: &str) -> Result<AlignedBytes, BakeError> {
+    let mut b = LutBuilder::new(Provenance {
+        baker: BAKER.into(),
+        input_hash: input_hash.into(),
+    });
+    let err = |e: fiberlut::builder::BuildError| BakeError::Build {
+        material: t.spec.name.clone(),
+        message: e.to_string(),
+    };
+    let n_phi = t.spec.phi_nodes as usize;
+    let n_to = t.spec.theta_o_nodes as usize;
+    let n_ti = t.spec.theta_i.nodes as usize;
+    let param_nodes: Vec<usize> = t.spec.param_axes.iter().map(|a| a.nodes as usize).collect();
+    let outer = |idx: &fiberlut::builder::NodeIndex| {
+        let mut o = 0usize;
+        for (a, n) in param_nodes.iter().enumerate() {
+            o = o * n + idx.params[a];
+        }
+        o * n_ti + idx.theta_i
+    };
+    match &t.values {
+        super::tables::NodeValues::Lobe(v) => {
+            b.add_lobe_material(&t.spec, |p| {
+                let r = &v[outer(&p.index) * n_phi + p.index.phi];
+                r.map(|l| fiberlut::builder::LobeNode {
+                    n: l.n,
+                    theta_cone: l.cone,
+                    v: l.v,
+                })
+            })
+            .map_err(err)?;
+        }
+        super::tables::NodeValues::Dense(v) => {
+            b.add_dense_material(&t.spec, |p| {
+                v[(outer(&p.index) * n_to + p.index.theta_o) * n_phi + p.index.phi]
+            })
+            .map_err(err)?;
+        }
+    }
+    b.to_aligned().map_err(err)
+}
+
+/// Write every requested format of one material; returns the file names and the `.flut` size.
+fn write_outputs(
+    dir: &Path,
+    job: &Job,
+    t: &Table,
+    formats: &[Format],
+    input_hash: &str,
+) -> Result<(Vec<String>, usize), BakeError> {
+    let flut = build_flut(t, input_hash)?;
+    let mut files = Vec::new();
+    let werr = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| BakeError::Write { path, source }
+    };
+    for f in formats {
+        match f {
+            Format::Flut => {
+                let name = format!("{}.flut", job.name);
+                let p = dir.join(&name);
+                write_atomic(&p, flut.as_bytes()).map_err(werr(&p))?;
+                files.push(name);
+            }
+            Format::Exr => {
+                let name = format!("{}.exr", job.name);
+                let p = dir.join(&name);
+                super::exr_out::write_table_exr(&p, flut.as_bytes()).map_err(|e| {
+                    BakeError::Build {
+                        material: job.name.clone(),
+                        message: e.to_string(),
+                    }
+                })?;
+                files.push(name);
+            }
+            Format::Bincode => {
+                #[cfg(feature = "bincode")]
+                {
+                    let name = format!("{}.bincode", job.name);
+                    let p = dir.join(&name);
+                    let bytes = super::bincode_out::encode(flut.as_bytes()).map_err(|e| {
+                        BakeError::Build {
+                            material: job.name.clone(),
+                            message: e,
+                        }
+                    })?;
+                    write_atomic(&p, &bytes).map_err(werr(&p))?;
+                    files.push(name);
+                }
+                #[cfg(not(feature = "bincode"))]
+                return Err(BakeError::FormatUnavailable(*f));
+            }
+        }
+    }
+    Ok((files, flut.len()))
+}

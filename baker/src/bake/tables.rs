@@ -1,0 +1,267 @@
+//! Node values of a material's tables, computed in parallel from its source, and the table
+//! layout handed to the runtime's builder (the single writer of `.flut`).
+//!
+//! Every node value is computed independently of every other, and results are collected in
+//! node order (rayon's order-preserving `collect`), so the tables are bit-identical for any
+//! thread count.
+
+use fiberlut::builder::{AxisSpec, MaterialSpec as TableSpec};
+use fiberlut::format::{Dtype, Param};
+use fiberlut::{FiberParams, Lobe, LobeMask, Rgb};
+use rayon::prelude::*;
+
+use super::manifest::{LobeSelection, Representation, Source};
+use super::moments::lobe_form;
+use super::plan::Job;
+use crate::model::registry::{build, ModelError, ModelOptions};
+use crate::model::LobeParams;
+
+/// A lobe whose albedo stays below this fraction of the total at every θi node (and every
+/// parameter node) is dropped by `lobes = "auto"`, its energy folded into the residual.
+pub const AUTO_LOBE_THRESHOLD: f64 = 1e-3;
+
+/// Resolution of one table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Res {
+    pub theta_i: usize,
+    pub phi: usize,
+    /// Dense form only.
+    pub theta_o: usize,
+}
+
+/// The computed node values of one material, in the builder's node order.
+#[derive(Clone, Debug)]
+pub enum NodeValues {
+    /// Per (params…, θi, φ) node, every lobe's N, cone and v.
+    Lobe(Vec<[LobeParams; 4]>),
+    /// Per (params…, θi, θo, φ) node, every lobe's S.
+    Dense(Vec<[Rgb<f64>; 4]>),
+}
+
+/// A material ready for the builder.
+#[derive(Clone, Debug)]
+pub struct Table {
+    pub spec: TableSpec,
+    pub values: NodeValues,
+    /// Lobes dropped by `lobes = "auto"` (energy folded into the residual) or not listed.
+    pub dropped: Vec<Lobe>,
+    /// Whether the dropped energy was folded into a kept residual lobe.
+    pub folded: bool,
+}
+
+/// Why a table could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("material '{material}': {source}")]
+    Model {
+        material: String,
+        source: ModelError,
+    },
+    #[error("material '{material}': {message}")]
+    Source { material: String, message: String },
+}
+
+/// Every combination of parameter-axis node indices, first axis slowest.
+pub fn param_combos(job: &Job) -> Vec<Vec<usize>> {
+    let mut combos = vec![Vec::new()];
+    for a in &job.axes {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| (0..a.nodes).map(move |k| [c.clone(), vec![k]].concat()))
+            .collect();
+    }
+    combos
+}
+
+/// The table layout for `job` at resolution `res`.
+pub fn table_spec(job: &Job, res: Res) -> TableSpec {
+    let model = match job.source {
+        Source::Analytic(k) => k.name().to_string(),
+        Source::Mc => "mc".to_string(),
+    };
+    let mut spec = TableSpec::new(&job.name, &model);
+    spec.params = Param::from_fiber_params(&job.base);
+    // Parameters baked as axes are recorded as [lo, hi] (contract.md §3).
+    for a in &job.axes {
+        let (lo, hi) = if a.name == "alpha" {
+            (a.lo.to_radians(), a.hi.to_radians())
+        } else {
+            (a.lo, a.hi)
+        };
+        if let Some(p) = spec.params.iter_mut().find(|p| p.name == a.name) {
+            p.values = vec![lo, hi];
+        } else {
+            spec.params.push(Param::new(a.name, &[lo, hi]));
+        }
+    }
+    // θi nodes uniform in θi (the builder's default warp; see its docs).
+    spec.theta_i.nodes = res.theta_i as u32;
+    spec.phi_nodes = res.phi as u32;
+    spec.theta_o_nodes = res.theta_o as u32;
+    spec.param_axes = job
+        .axes
+        .iter()
+        .map(|a| {
+            let (lo, hi) = if a.name == "alpha" {
+                (a.lo.to_radians(), a.hi.to_radians())
+            } else {
+                (a.lo, a.hi)
+            };
+            AxisSpec::param(a.name, lo, hi, a.nodes as u32)
+        })
+        .collect();
+    spec.dtype = Dtype::F16;
+    spec
+}
+
+fn node_params(job: &Job, combo: &[usize]) -> FiberParams {
+    job.params_at(combo)
+}
+
+/// Compute a material's node values (analytic sources; the Monte Carlo has its own path).
+pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
+    let Source::Analytic(kind) = job.source else {
+        return super::mc_source::compute(job, res);
+    };
+    let spec = table_spec(job, res);
+    let combos = param_combos(job);
+    let models = combos
+        .iter()
+        .map(|c| {
+            build(kind, &node_params(job, c), ModelOptions::default()).map_err(|source| {
+                TableError::Model {
+                    material: job.name.clone(),
+                    source,
+                }
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let thetas: Vec<f64> = (0..res.theta_i).map(|i| spec.theta_i.node(i)).collect();
+    let phis: Vec<f64> = (0..res.phi).map(|j| spec.phi_axis().node(j)).collect();
+    let values = match job.representation {
+        Representation::Lobe => {
+            let tasks: Vec<(usize, usize, usize)> = (0..combos.len())
+                .flat_map(|c| {
+                    (0..res.theta_i).flat_map(move |i| (0..res.phi).map(move |j| (c, i, j)))
+                })
+                .collect();
+            NodeValues::Lobe(
+                tasks
+                    .par_iter()
+                    .map(|&(c, i, j)| lobe_form(models[c].as_ref(), thetas[i], phis[j]))
+                    .collect(),
+            )
+        }
+        Representation::Dense => {
+            let tos: Vec<f64> = (0..res.theta_o)
+                .map(|k| spec.theta_o_axis().node(k))
+                .collect();
+            let tasks: Vec<(usize, usize, usize, usize)> = (0..combos.len())
+                .flat_map(|c| {
+                    (0..res.theta_i).flat_map(move |i| {
+                        (0..res.theta_o).flat_map(move |k| (0..res.phi).map(move |j| (c, i, k, j)))
+                    })
+                })
+                .collect();
+            NodeValues::Dense(
+                tasks
+                    .par_iter()
+                    .map(|&(c, i, k, j)| {
+                        let s = models[c].eval(&fiberlut::Angles {
+                            theta_i: thetas[i],
+                            theta_o: tos[k],
+                            phi: phis[j],
+                        });
+                        s.lobes.map(|l| l.value)
+                    })
+                    .collect(),
+            )
+        }
+    };
+    let mut table = Table {
+        spec,
+        values,
+        dropped: Vec::new(),
+        folded: false,
+    };
+    select_lobes(&mut table, &job.lobes, res);
+    Ok(table)
+}
+
+/// Per-lobe albedo (mean of RGB) at every outer node (params…, θi) of a lobe-form table,
+/// by the trapezoid rule over φ ∈ [0, π], doubled for φ < 0: exactly what the runtime's
+/// piecewise-linear N integrates to.
+pub fn lobe_albedos(values: &[[LobeParams; 4]], n_phi: usize) -> Vec<[f64; 4]> {
+    let h = core::f64::consts::PI / (n_phi - 1) as f64;
+    values
+        .chunks(n_phi)
+        .map(|row| {
+            core::array::from_fn(|p| {
+                let mut s = 0.0;
+                for w in row.windows(2) {
+                    s += 0.5 * h * (w[0][p].n.mean() + w[1][p].n.mean());
+                }
+                2.0 * s
+            })
+        })
+        .collect()
+}
+
+/// Apply the manifest's lobe selection: keep the listed lobes, or with `auto` drop every
+/// non-residual lobe whose albedo stays below [`AUTO_LOBE_THRESHOLD`]; fold the energy of
+/// dropped lobes into the residual when the residual is kept, so total albedo is unchanged.
+pub fn select_lobes(table: &mut Table, sel: &LobeSelection, res: Res) {
+    let keep: Vec<Lobe> = match sel {
+        LobeSelection::All => Lobe::ALL.to_vec(),
+        LobeSelection::List(v) => v.clone(),
+        LobeSelection::Auto => match &table.values {
+            NodeValues::Lobe(v) => {
+                let alb = lobe_albedos(v, res.phi);
+                Lobe::ALL
+                    .into_iter()
+                    .filter(|l| {
+                        *l == Lobe::Res
+                            || alb.iter().any(|a| {
+                                let total: f64 = a.iter().sum();
+                                a[l.index()] >= AUTO_LOBE_THRESHOLD * total
+                            })
+                    })
+                    .collect()
+            }
+            // Dense tables keep every lobe: their values are not separable into a residual shape.
+            NodeValues::Dense(_) => Lobe::ALL.to_vec(),
+        },
+    };
+    table.dropped = Lobe::ALL
+        .into_iter()
+        .filter(|l| !keep.contains(l))
+        .collect();
+    table.folded = false;
+    let mut mask = LobeMask::NONE;
+    for l in &keep {
+        mask = mask.with(*l);
+    }
+    table.spec.lobes = mask;
+    if table.dropped.is_empty() || !keep.contains(&Lobe::Res) {
+        return;
+    }
+    table.folded = true;
+    match &mut table.values {
+        NodeValues::Lobe(v) => {
+            for node in v.iter_mut() {
+                for l in &table.dropped {
+                    let n = node[l.index()].n;
+                    node[Lobe::Res.index()].n += n;
+                }
+            }
+        }
+        NodeValues::Dense(v) => {
+            for node in v.iter_mut() {
+                for l in &table.dropped {
+                    let s = node[l.index()];
+                    node[Lobe::Res.index()] += s;
+                }
+            }
+        }
+    }
+}

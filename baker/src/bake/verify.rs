@@ -1,0 +1,138 @@
+//! Accuracy of a baked table against its source, at random points that are not nodes.
+//!
+//! The figure is the S-weighted RMS of the relative error of the total (mean of RGB) of the
+//! table T against its source S,
+//!
+//!   ε² = ∫ (T − S)² / S̄ dω / ∫ S dω,   S̄ = (S + T)/2,
+//!
+//! i.e. the relative error (T − S)/S squared and averaged over directions distributed ∝ S,
+//! with S̄ in the denominator so that points where one of the two vanishes count finitely.
+//! (An unweighted L2 norm ∫ (T − S)² would be dominated by the near-singular forward R
+//! spike, whose ∫ S² diverges logarithmically as v_R → 0 at φ → π.) It is estimated over
+//! random θi (uniform in sin θi) and random parameter values, with directions drawn from the
+//! defensive mixture q = ½ p_T + ½/(4π) of the table's own sampler and the uniform sphere
+//! (so regions where the table is too dark are still visited), each term weighted by 1/q.
+
+use fiberlut::{Lod, Lut, Query};
+
+use super::manifest::Source;
+use super::plan::Job;
+use crate::model::registry::{build, ModelOptions};
+
+/// The held-out comparison of one table.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct HeldOut {
+    /// ε (a fraction, not percent) as defined in the module docs; `None` where the source has no pointwise values
+    /// (the Monte Carlo: compare against its histograms in the report instead).
+    pub relative_l2: Option<f64>,
+    /// Directions used.
+    pub points: usize,
+}
+
+/// Directions per held-out estimate.
+pub const HELD_OUT_POINTS: usize = 4096;
+
+/// SplitMix64 → uniform [0, 1).
+pub fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Measure ε of the single-material `.flut` in `bytes` against `job`'s source.
+pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
+    let Source::Analytic(kind) = job.source else {
+        return HeldOut::default();
+    };
+    let Ok(lut) = Lut::from_bytes(bytes) else {
+        return HeldOut::default();
+    };
+    let Some(mat) = lut.materials().first() else {
+        return HeldOut::default();
+    };
+    let mut st = seed;
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    let mut used = 0;
+    let fixed_model = if job.axes.is_empty() {
+        build(kind, &job.base, ModelOptions::default()).ok()
+    } else {
+        None
+    };
+    for _ in 0..HELD_OUT_POINTS {
+        let theta_i = (2.0 * uniform(&mut st) - 1.0).asin();
+        let (idx_values, table_values): (Vec<f64>, Vec<f32>) = job
+            .axes
+            .iter()
+            .map(|a| {
+                let v = a.lo + (a.hi - a.lo) * uniform(&mut st);
+                (
+                    v,
+                    if a.name == "alpha" {
+                        v.to_radians() as f32
+                    } else {
+                        v as f32
+                    },
+                )
+            })
+            .unzip();
+        let q = Query {
+            params: &table_values,
+            lod: Lod::FULL,
+        };
+        let (theta_o, phi) = if uniform(&mut st) < 0.5 {
+            let u = [
+                uniform(&mut st) as f32,
+                uniform(&mut st) as f32,
+                uniform(&mut st) as f32,
+            ];
+            match mat.sample(&q, theta_i as f32, u) {
+                Some(s) => (s.theta_o as f64, s.phi as f64),
+                None => continue,
+            }
+        } else {
+            (
+                (2.0 * uniform(&mut st) - 1.0).asin(),
+                (2.0 * uniform(&mut st) - 1.0) * core::f64::consts::PI,
+            )
+        };
+        let p_t = mat.pdf(&q, theta_i as f32, theta_o as f32, phi as f32) as f64;
+        let qd = 0.5 * p_t + 0.5 / (4.0 * core::f64::consts::PI);
+        let t = mat
+            .eval(&q, theta_i as f32, theta_o as f32, phi as f32)
+            .total
+            .mean() as f64;
+        let angles = fiberlut::Angles {
+            theta_i,
+            theta_o,
+            phi,
+        };
+        let s = match &fixed_model {
+            Some(m) => m.eval(&angles).total().mean(),
+            None => {
+                let values: Vec<(&str, f64)> = job
+                    .axes
+                    .iter()
+                    .zip(&idx_values)
+                    .map(|(a, v)| (a.name, *v))
+                    .collect();
+                let p = job.params_with(&values);
+                match build(kind, &p, ModelOptions::default()) {
+                    Ok(m) => m.eval(&angles).total().mean(),
+                    Err(_) => continue,
+                }
+            }
+        };
+        let mean = 0.5 * (s + t);
+        if mean > 0.0 {
+            num += (t - s) * (t - s) / mean / qd;
+        }
+        den += s / qd;
+        used += 1;
+    }
+    HeldOut {
+        relative_l2: (den > 0.0).then(|| (num / den).sqrt()),
+        points: used,
+    }
+}

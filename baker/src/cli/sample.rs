@@ -1,0 +1,96 @@
+//! `fiberlut sample --lut FILE --theta-i D --count N [--seed S] --csv`: importance samples
+//! of a baked table, drawn by the runtime's exact sampler.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::bail;
+use clap::Args;
+use fiberlut::{Lod, Lut, Query};
+
+use super::inspect::load;
+use super::lut::{select, TableArgs};
+
+#[derive(Args, Debug)]
+pub struct SampleArgs {
+    /// A baked .flut table (analytic models are sampled through their tables)
+    #[arg(long)]
+    pub lut: PathBuf,
+    #[command(flatten)]
+    pub table: TableArgs,
+    /// Incident longitudinal angle, degrees
+    #[arg(long = "theta-i", allow_hyphen_values = true)]
+    pub theta_i: f64,
+    /// Number of samples
+    #[arg(long, default_value_t = 16)]
+    pub count: u64,
+    /// Seed of the sample sequence
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print CSV (the only output format; the flag is accepted for the contract's sake)
+    #[arg(long)]
+    pub csv: bool,
+}
+
+/// Most samples one call prints.
+pub const MAX_COUNT: u64 = 100_000_000;
+
+/// Run `fiberlut sample`.
+pub fn run(args: SampleArgs) -> anyhow::Result<()> {
+    if !args.theta_i.is_finite() || args.theta_i.abs() > 90.0 {
+        bail!(
+            "invalid theta_i: {} degrees (must lie in [-90, 90])",
+            args.theta_i
+        );
+    }
+    if args.count == 0 || args.count > MAX_COUNT {
+        bail!(
+            "invalid count: {} (must lie in [1, {MAX_COUNT}])",
+            args.count
+        );
+    }
+    let data = load(&args.lut)?;
+    let lut = Lut::from_bytes(data.as_bytes())?;
+    let (mat, params) = select(&lut, &args.table)?;
+    let q = Query {
+        params: &params,
+        lod: Lod::FULL,
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    writeln!(
+        out,
+        "theta_o,phi,lobe,pdf,s_r,s_g,s_b,weight_r,weight_g,weight_b"
+    )?;
+    let mut st = args.seed;
+    let ti = args.theta_i.to_radians() as f32;
+    for _ in 0..args.count {
+        let u = [0, 1, 2].map(|_| crate::bake::verify::uniform(&mut st) as f32);
+        match mat.sample(&q, ti, u) {
+            Some(s) => {
+                let lobe = s.lobe.map_or("isotropic", |l| l.name());
+                writeln!(
+                    out,
+                    "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                    s.theta_o.to_degrees(),
+                    s.phi.to_degrees(),
+                    lobe,
+                    s.pdf,
+                    s.value.0[0],
+                    s.value.0[1],
+                    s.value.0[2],
+                    s.weight.0[0],
+                    s.weight.0[1],
+                    s.weight.0[2]
+                )?;
+            }
+            // The table scatters no energy at this θi (every lobe is black): no sample exists.
+            None => bail!(
+                "the table has zero albedo at theta_i = {}: nothing to sample",
+                args.theta_i
+            ),
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
