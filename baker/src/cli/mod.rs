@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod mc;
+
 /// fiberlut: precomputed fiber scattering tables.
 #[derive(Parser, Debug)]
 #[command(name = "fiberlut", version, about)]
@@ -12,9 +14,14 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// The Monte Carlo ground truth at one θi (contract.md §2, §3).
+    Mc(mc::McArgs),
+}
 
 /// Run one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Mc(args) => mc::run(args),
+    }
 }

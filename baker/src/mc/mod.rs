@@ -1,0 +1,415 @@
+//! The Monte Carlo ground truth: light in an explicit rough dielectric cylinder
+//! (physics.md §3).
+//!
+//! * [`path`]: the tracer (one path; physics.md §3.2), with the interface of [`microfacet`]
+//!   (Beckmann D·cos sampling, separable Smith masking, Walter's weight; physics.md §3.3).
+//! * [`simulate`]: N paths at one θi, in parallel and bit-identical for any thread count: a
+//!   counter-based RNG ([`rng`]) keyed by (seed, θi, path index), 64 fixed batches reduced in
+//!   batch order (rust-notes.md, rayon recipe).
+//! * [`McResult`]: per-lobe albedo with batch-means standard errors, per-φ-bin moments and
+//!   per-lobe 2-D histograms of S (physics.md §3.5); [`fit`] turns the moments into lobe
+//!   parameters (N_p, θcone_p, v_p) (physics.md §2.5.5); [`json`] and [`exr_out`] write them.
+//!
+//! Weights and tallies are RGB: one path, three channel throughputs (absorption is the only
+//! colour-dependent factor). The φ-moment tallies weight each exit by the *mean of RGB* of its
+//! throughput.
+
+pub mod exr_out;
+pub mod fit;
+pub mod json;
+pub mod microfacet;
+pub mod path;
+pub mod rng;
+
+use fiberlut::{FiberParams, InvalidInput, Lobe};
+use rayon::prelude::*;
+
+use path::{trace, Scene};
+use rng::PathRng;
+
+/// Number of batches for the batch-means standard errors (physics.md §3.5 asks for ≥ 32).
+pub const BATCHES: usize = 64;
+/// Largest accepted number of bins along one histogram axis.
+pub const MAX_BINS: usize = 4096;
+
+/// Errors of the Monte Carlo library. Every message names the offending parameter.
+#[derive(Debug, thiserror::Error)]
+pub enum McError {
+    #[error(transparent)]
+    Invalid(#[from] InvalidInput),
+    #[error("invalid paths: {0} (must be at least {BATCHES}, one per batch)")]
+    Paths(u64),
+    #[error("invalid {name}: {value} (must lie in [1, {MAX_BINS}])")]
+    Bins { name: &'static str, value: usize },
+    #[error("cannot write {path}: {message}")]
+    Write { path: String, message: String },
+}
+
+/// One Monte Carlo run: the fiber, θi and the sampling/binning resolution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct McConfig {
+    /// Incidence angle θi, radians, |θi| ≤ π/2.
+    pub theta_i: f64,
+    /// The fiber; the simulation reads `eta`, `beta` (Beckmann rms slope), `alpha` (radians,
+    /// > 0 toward the root) and `sigma_a` (per unit radius).
+    pub params: FiberParams,
+    /// Number of paths N (≥ [`BATCHES`]).
+    pub paths: u64,
+    /// Seed of the counter-based RNG.
+    pub seed: u64,
+    /// Histogram bins in sin θo over [−1, 1] (equal solid angle).
+    pub bins_theta_o: usize,
+    /// Bins in the folded azimuth |φ| over [0, π].
+    pub bins_phi: usize,
+}
+
+impl McConfig {
+    /// The defaults of the command line: 64 bins in sin θo, 36 in φ (5°), seed 1.
+    pub fn new(theta_i: f64, params: FiberParams, paths: u64) -> McConfig {
+        McConfig {
+            theta_i,
+            params,
+            paths,
+            seed: 1,
+            bins_theta_o: 64,
+            bins_phi: 36,
+        }
+    }
+
+    /// Check every field (contract.md §1); the error names the parameter.
+    pub fn validate(&self) -> Result<(), McError> {
+        if !self.theta_i.is_finite()
+            || self.theta_i.abs() > core::f64::consts::FRAC_PI_2 * (1.0 + 1e-15)
+        {
+            return Err(InvalidInput {
+                name: "theta_i",
+                value: self.theta_i.to_degrees(),
+                requirement: "must be finite with |theta_i| <= 90 degrees",
+            }
+            .into());
+        }
+        self.params.validate()?;
+        if self.paths < BATCHES as u64 {
+            return Err(McError::Paths(self.paths));
+        }
+        for (name, value) in [
+            ("bins_theta_o", self.bins_theta_o),
+            ("bins_phi", self.bins_phi),
+        ] {
+            if value == 0 || value > MAX_BINS {
+                return Err(McError::Bins { name, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Albedo of one lobe with its batch-means standard error, RGB.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LobeAlbedo {
+    pub albedo: [f64; 3],
+    pub stderr: [f64; 3],
+}
+
+/// The tallies of one φ bin of one lobe (φ folded to [0, π]).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PhiBin {
+    /// Bin edges, radians.
+    pub phi_lo: f64,
+    pub phi_hi: f64,
+    /// The lobe's albedo that falls in the bin, RGB: (1/N) Σ w.
+    pub weight_rgb: [f64; 3],
+    /// The same with each exit weighted by the mean of its RGB throughput.
+    pub weight: f64,
+    /// Standard error of `weight` (paths are i.i.d.: √((⟨x²⟩ − ⟨x⟩²)/N)).
+    pub weight_stderr: f64,
+    /// Weighted means of sin θo and sin² θo (mean-of-RGB weights); `None` for an empty bin.
+    pub mean_sin: Option<f64>,
+    pub mean_sin2: Option<f64>,
+}
+
+/// Everything one run measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct McResult {
+    pub config: McConfig,
+    /// Per lobe, indexed by [`Lobe::index`].
+    pub lobes: [LobeAlbedo; 4],
+    /// Energy lost to masking, back-facing scales and the segment cap, with its stderr, RGB.
+    pub lost: [f64; 3],
+    pub lost_stderr: [f64; 3],
+    /// Per lobe, `bins_phi` φ bins.
+    pub phi: [Vec<PhiBin>; 4],
+    /// Per lobe, S (1/sr, RGB) per (sin θo, φ) bin, row-major with `k * bins_phi + j` for the
+    /// k-th sin θo bin (from sin θo = −1 upward) and the j-th φ bin.
+    pub hist: [Vec<[f64; 3]>; 4],
+    /// Per lobe, the standard error of the mean-of-RGB S per bin.
+    pub hist_stderr: [Vec<f64>; 4],
+}
+
+impl McResult {
+    /// Edges [sin θa, sin θb] of sin θo bin k.
+    pub fn sin_edges(&self, k: usize) -> (f64, f64) {
+        let kk = self.config.bins_theta_o as f64;
+        (-1.0 + 2.0 * k as f64 / kk, -1.0 + 2.0 * (k + 1) as f64 / kk)
+    }
+    /// Edges of φ bin j, radians.
+    pub fn phi_edges(&self, j: usize) -> (f64, f64) {
+        let l = self.config.bins_phi as f64;
+        let pi = core::f64::consts::PI;
+        (pi * j as f64 / l, pi * (j + 1) as f64 / l)
+    }
+    /// Exact solid angle of a (sin θo, |φ|) bin: Δsin θ · Δφ, doubled because the folded bin
+    /// holds both +φ and −φ (physics.md §3.5).
+    pub fn bin_solid_angle(&self) -> f64 {
+        2.0 * (2.0 / self.config.bins_theta_o as f64)
+            * (core::f64::consts::PI / self.config.bins_phi as f64)
+    }
+    /// The histogram bin (k, j) that holds (sin θo, φ) (φ folded by |·|).
+    pub fn bin_of(&self, sin_theta_o: f64, phi: f64) -> (usize, usize) {
+        bin_index(
+            sin_theta_o,
+            phi.abs(),
+            self.config.bins_theta_o,
+            self.config.bins_phi,
+        )
+    }
+    /// Σ_p albedo_p, RGB.
+    pub fn total_albedo(&self) -> [f64; 3] {
+        let mut t = [0.0; 3];
+        for l in &self.lobes {
+            for (x, a) in t.iter_mut().zip(l.albedo) {
+                *x += a;
+            }
+        }
+        t
+    }
+    pub fn lobe(&self, l: Lobe) -> &LobeAlbedo {
+        &self.lobes[l.index()]
+    }
+}
+
+#[inline(always)]
+fn bin_index(s: f64, phi_abs: f64, k: usize, l: usize) -> (usize, usize) {
+    let kb = (((s + 1.0) * 0.5 * k as f64) as usize).min(k - 1);
+    let jb = ((phi_abs * (l as f64 / core::f64::consts::PI)) as usize).min(l - 1);
+    (kb, jb)
+}
+
+/// Raw sums of one batch (or of the whole run), all in path order.
+#[derive(Clone, Debug)]
+struct Tally {
+    albedo: [[f64; 3]; 4],
+    lost: [f64; 3],
+    /// Per lobe × φ bin: Σw (RGB), Σw̄, Σw̄², Σw̄ s, Σw̄ s² (w̄ = mean of RGB).
+    phi_w: Vec<[f64; 3]>,
+    phi_m: Vec<[f64; 4]>,
+    /// Per lobe × sin θo bin × φ bin: Σw (RGB) and Σw̄².
+    hist: Vec<[f64; 3]>,
+    hist_sq: Vec<f64>,
+}
+
+impl Tally {
+    fn new(k: usize, l: usize) -> Tally {
+        Tally {
+            albedo: [[0.0; 3]; 4],
+            lost: [0.0; 3],
+            phi_w: vec![[0.0; 3]; 4 * l],
+            phi_m: vec![[0.0; 4]; 4 * l],
+            hist: vec![[0.0; 3]; 4 * k * l],
+            hist_sq: vec![0.0; 4 * k * l],
+        }
+    }
+
+    fn add(&mut self, o: &Tally) {
+        fn add3(a: &mut [f64; 3], b: &[f64; 3]) {
+            for c in 0..3 {
+                a[c] += b[c];
+            }
+        }
+        for (a, b) in self.albedo.iter_mut().zip(&o.albedo) {
+            add3(a, b);
+        }
+        add3(&mut self.lost, &o.lost);
+        for (a, b) in self.phi_w.iter_mut().zip(&o.phi_w) {
+            add3(a, b);
+        }
+        for (a, b) in self.phi_m.iter_mut().zip(&o.phi_m) {
+            for c in 0..4 {
+                a[c] += b[c];
+            }
+        }
+        for (a, b) in self.hist.iter_mut().zip(&o.hist) {
+            add3(a, b);
+        }
+        for (a, b) in self.hist_sq.iter_mut().zip(&o.hist_sq) {
+            *a += b;
+        }
+    }
+}
+
+/// Paths between two progress reports inside a batch.
+const PROGRESS_STRIDE: u64 = 1 << 16;
+
+fn run_batch(
+    scene: &Scene,
+    cfg: &McConfig,
+    theta_bits: u64,
+    range: core::ops::Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Tally {
+    let (kk, ll) = (cfg.bins_theta_o, cfg.bins_phi);
+    let mut t = Tally::new(kk, ll);
+    let mut since = 0u64;
+    for i in range {
+        let mut rng = PathRng::new(cfg.seed, theta_bits, i);
+        // h ~ U[−1, 1) (physics.md §3.1).
+        let h = 2.0 * rng.uniform() - 1.0;
+        let o = trace(scene, h, &mut rng);
+        for c in 0..3 {
+            t.lost[c] += o.lost[c];
+        }
+        if let Some((p, wo)) = o.exit {
+            let l = Lobe::from_segments(p).index();
+            let wbar = (o.w[0] + o.w[1] + o.w[2]) * (1.0 / 3.0);
+            let s = wo.2.clamp(-1.0, 1.0);
+            let phi = libm::atan2(wo.1, wo.0).abs();
+            let (kb, jb) = bin_index(s, phi, kk, ll);
+            let pi = l * ll + jb;
+            let hi = (l * kk + kb) * ll + jb;
+            for c in 0..3 {
+                t.albedo[l][c] += o.w[c];
+                t.phi_w[pi][c] += o.w[c];
+                t.hist[hi][c] += o.w[c];
+            }
+            let m = &mut t.phi_m[pi];
+            m[0] += wbar;
+            m[1] += wbar * wbar;
+            m[2] += wbar * s;
+            m[3] += wbar * s * s;
+            t.hist_sq[hi] += wbar * wbar;
+        }
+        since += 1;
+        if since == PROGRESS_STRIDE {
+            progress(since);
+            since = 0;
+        }
+    }
+    if since > 0 {
+        progress(since);
+    }
+    t
+}
+
+/// Batch-means standard error of a mean over unequal batches: the batch totals X_b over n_b
+/// paths, N = Σ n_b. se² = B/(B−1) · Σ (X_b − n_b X/N)² / N².
+fn batch_stderr(totals: &[f64], sizes: &[u64]) -> f64 {
+    let n: f64 = sizes.iter().map(|&s| s as f64).sum();
+    let x: f64 = totals.iter().sum();
+    let b = totals.len() as f64;
+    let ss: f64 = totals
+        .iter()
+        .zip(sizes)
+        .map(|(&xb, &nb)| {
+            let d = xb - nb as f64 * x / n;
+            d * d
+        })
+        .sum();
+    (b / (b - 1.0) * ss).sqrt() / n
+}
+
+/// Run the simulation on the current rayon pool. `progress` is called with counts of
+/// completed paths (from worker threads; their sum reaches `paths`).
+///
+/// The result is bit-identical for every thread count: path i always draws the same random
+/// numbers, each batch is summed in path order by one task, and the batches are summed in
+/// batch order (they are processed in waves of at most one batch per thread, which bounds
+/// memory without changing that order).
+pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McResult, McError> {
+    cfg.validate()?;
+    let p = &cfg.params;
+    let scene = Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i);
+    let theta_bits = cfg.theta_i.to_bits();
+    let n = cfg.paths;
+    let bounds: Vec<u64> = (0..=BATCHES as u64)
+        .map(|b| ((n as u128 * b as u128) / BATCHES as u128) as u64)
+        .collect();
+    let sizes: Vec<u64> = bounds.windows(2).map(|w| w[1] - w[0]).collect();
+    let (kk, ll) = (cfg.bins_theta_o, cfg.bins_phi);
+    let mut total = Tally::new(kk, ll);
+    // Per-batch totals for the standard errors: 4 lobes + lost, RGB.
+    let mut per_batch: Vec<[[f64; 3]; 5]> = Vec::with_capacity(BATCHES);
+    let wave = rayon::current_num_threads().max(1);
+    let ids: Vec<usize> = (0..BATCHES).collect();
+    for group in ids.chunks(wave) {
+        let tallies: Vec<Tally> = group
+            .par_iter()
+            .map(|&b| run_batch(&scene, cfg, theta_bits, bounds[b]..bounds[b + 1], progress))
+            .collect();
+        for t in &tallies {
+            total.add(t);
+            let mut row = [[0.0; 3]; 5];
+            row[..4].copy_from_slice(&t.albedo);
+            row[4] = t.lost;
+            per_batch.push(row);
+        }
+    }
+    let nf = n as f64;
+    let stderr_of = |idx: usize, c: usize| {
+        let v: Vec<f64> = per_batch.iter().map(|r| r[idx][c]).collect();
+        batch_stderr(&v, &sizes)
+    };
+    let mut lobes = [LobeAlbedo::default(); 4];
+    for (li, lobe) in lobes.iter_mut().enumerate() {
+        for c in 0..3 {
+            lobe.albedo[c] = total.albedo[li][c] / nf;
+            lobe.stderr[c] = stderr_of(li, c);
+        }
+    }
+    let lost = total.lost.map(|x| x / nf);
+    let lost_stderr = [stderr_of(4, 0), stderr_of(4, 1), stderr_of(4, 2)];
+    let pi = core::f64::consts::PI;
+    let mean_se = |sum: f64, sum_sq: f64| ((sum_sq / nf - (sum / nf).powi(2)).max(0.0) / nf).sqrt();
+    let phi: [Vec<PhiBin>; 4] = core::array::from_fn(|l| {
+        (0..ll)
+            .map(|j| {
+                let w = total.phi_w[l * ll + j];
+                let m = total.phi_m[l * ll + j];
+                let nonempty = m[0] > 0.0;
+                PhiBin {
+                    phi_lo: pi * j as f64 / ll as f64,
+                    phi_hi: pi * (j + 1) as f64 / ll as f64,
+                    weight_rgb: w.map(|x| x / nf),
+                    weight: m[0] / nf,
+                    weight_stderr: mean_se(m[0], m[1]),
+                    mean_sin: nonempty.then(|| m[2] / m[0]),
+                    mean_sin2: nonempty.then(|| m[3] / m[0]),
+                }
+            })
+            .collect()
+    });
+    // S = (1/N) Σ w / Ω_B (physics.md §3.5).
+    let omega = 2.0 * (2.0 / kk as f64) * (pi / ll as f64);
+    let hist: [Vec<[f64; 3]>; 4] = core::array::from_fn(|l| {
+        total.hist[l * kk * ll..(l + 1) * kk * ll]
+            .iter()
+            .map(|w| w.map(|x| x / (nf * omega)))
+            .collect()
+    });
+    let hist_stderr: [Vec<f64>; 4] = core::array::from_fn(|l| {
+        let range = l * kk * ll..(l + 1) * kk * ll;
+        total.hist[range.clone()]
+            .iter()
+            .zip(&total.hist_sq[range])
+            .map(|(w, &sq)| mean_se((w[0] + w[1] + w[2]) / 3.0, sq) / omega)
+            .collect()
+    });
+    Ok(McResult {
+        config: *cfg,
+        lobes,
+        lost,
+        lost_stderr,
+        phi,
+        hist,
+        hist_stderr,
+    })
+}

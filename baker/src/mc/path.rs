@@ -1,0 +1,239 @@
+//! One light path through the explicit rough dielectric cylinder (physics.md §3.1–§3.2).
+//!
+//! Frame (physics.md §1.1): (a, b, u) = (x, y, z), u the fiber axis root → tip, radius 1.
+//! The beam arrives from ωi = (cos θi, 0, sin θi); a path starts at offset h ∈ [−1, 1] on the
+//! entry point P₀ = (√(1 − h²), −h, ·) (the axial coordinate is irrelevant by translation
+//! invariance). Every interface uses the mesonormal of the *same physical tilt*,
+//! n_a(P) = cos a·n(P) + sin a·u with n(P) the outward radial normal and a = −alpha
+//! (contract.md §1: alpha > 0 leans the scales toward the root).
+
+use crate::physics::fresnel::{fresnel_dielectric, refracted_cos};
+
+use super::microfacet::{reflect, refract, sample_beckmann, smith_g1, V3};
+use super::rng::PathRng;
+
+/// Largest number of internal segments a path may take (contract: p is capped at 64). A path
+/// that would start a 65th segment is terminated and its energy tallied as lost.
+pub const MAX_SEGMENTS: u32 = 64;
+
+/// The fiber and beam of one run, precomputed for the tracer.
+#[derive(Clone, Copy, Debug)]
+pub struct Scene {
+    pub eta: f64,
+    pub beta: f64,
+    /// sin a and cos a of the physical tilt a = −alpha.
+    pub sin_a: f64,
+    pub cos_a: f64,
+    pub sigma_a: [f64; 3],
+    /// Direction toward the light, ωi = (cos θi, 0, sin θi).
+    pub omega_i: V3,
+}
+
+impl Scene {
+    /// `alpha` in the contract's sign (radians, > 0 toward the root), θi in radians.
+    pub fn new(eta: f64, beta: f64, alpha: f64, sigma_a: [f64; 3], theta_i: f64) -> Scene {
+        let a = -alpha;
+        let (st, ct) = libm::sincos(theta_i);
+        Scene {
+            eta,
+            beta,
+            sin_a: libm::sin(a),
+            cos_a: libm::cos(a),
+            sigma_a,
+            omega_i: V3(ct.max(0.0), 0.0, st),
+        }
+    }
+}
+
+/// What became of one path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// The exit: number of internal segments p and the scattered direction ωo (unit).
+    pub exit: Option<(u32, V3)>,
+    /// Throughput carried out by the exit (zero without one), RGB.
+    pub w: [f64; 3],
+    /// Energy tallied as lost: Σ w·(1 − g) over the interface weights g, plus the whole
+    /// throughput of a path terminated by masking, a back-facing scale, a geometric
+    /// inconsistency or the segment cap. Absorbed energy is *not* in here.
+    pub lost: [f64; 3],
+}
+
+#[inline(always)]
+fn add_scaled(acc: &mut [f64; 3], w: &[f64; 3], s: f64) {
+    for c in 0..3 {
+        acc[c] += w[c] * s;
+    }
+}
+
+/// Trace one path (physics.md §3.2, "particle/power tracing", throughput w starts at 1).
+///
+/// Energy bookkeeping: at an interface of weight g the throughput becomes w·g and w·(1 − g) is
+/// added to `lost`; a terminated path adds its whole w. So for σa = 0, Σ exits + Σ lost = N to
+/// rounding, path by path. With Option A sampling (microfacet.rs) g fluctuates around its mean
+/// and can exceed 1 at grazing incidence, so a single path's lost contribution can be negative;
+/// its *expectation* is exactly the single-scattering Smith loss of physics.md §3.7.
+#[inline]
+pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
+    let mut w = [1.0f64; 3];
+    let mut lost = [0.0f64; 3];
+    // Entry point on the unit circle and the direction of travel.
+    let mut px = (1.0 - h * h).max(0.0).sqrt();
+    let mut py = -h;
+    let mut d = scene.omega_i.flip();
+    let mut p: u32 = 0;
+    loop {
+        // Outward mesonormal n_a = cos a·n + sin a·u (physics.md §3.1).
+        let n_out = V3(scene.cos_a * px, scene.cos_a * py, scene.sin_a);
+        let inside = p > 0;
+        // ν: the mesonormal on the incident side; η_rel = n_t / n_i.
+        let (nu, eta_rel) = if inside {
+            (n_out.flip(), 1.0 / scene.eta)
+        } else {
+            (n_out, scene.eta)
+        };
+        let w_in = d.flip();
+        let c_in = w_in.dot(nu);
+        if c_in <= 0.0 {
+            // The back of a tilted scale (physics.md §3.7, "tilt-induced invisibility").
+            add_scaled(&mut lost, &w, 1.0);
+            return Outcome {
+                exit: None,
+                w: [0.0; 3],
+                lost,
+            };
+        }
+        let (m, cos_m) = sample_beckmann(nu, scene.beta, rng.uniform(), rng.uniform());
+        let c = w_in.dot(m);
+        if c <= 0.0 {
+            // A facet seen from behind: zero weight (the χ⁺ of G₁(ωin, m)).
+            add_scaled(&mut lost, &w, 1.0);
+            return Outcome {
+                exit: None,
+                w: [0.0; 3],
+                lost,
+            };
+        }
+        // Exact dielectric Fresnel on the facet; 1 under total internal reflection.
+        let f = fresnel_dielectric(c, eta_rel);
+        let xi = rng.uniform();
+        let (w_out, reflected) = match refracted_cos(c, eta_rel) {
+            Some(ct) if xi >= f => (refract(w_in, m, c, ct, eta_rel), false),
+            _ => (reflect(w_in, m, c), true),
+        };
+        // The outgoing direction must lie on the mesosurface side its event implies
+        // (physics.md §3.2): above for a reflection, below for a refraction.
+        let c_out = w_out.dot(nu);
+        if (reflected && c_out <= 0.0) || (!reflected && c_out >= 0.0) {
+            add_scaled(&mut lost, &w, 1.0);
+            return Outcome {
+                exit: None,
+                w: [0.0; 3],
+                lost,
+            };
+        }
+        // Walter et al. 2007, Eq. 41 with separable Smith: g = |ωin·m| G₁(ωin) G₁(ωout) /
+        // (|ωin·ν| |m·ν|). The χ⁺ sign conditions hold by the checks above.
+        let g = c * smith_g1(c_in, scene.beta) * smith_g1(c_out.abs(), scene.beta) / (c_in * cos_m);
+        add_scaled(&mut lost, &w, 1.0 - g);
+        for x in w.iter_mut() {
+            *x *= g;
+        }
+        let exits = reflected != inside;
+        if exits {
+            // Leaving the fiber. A direction into the macro-surface would hit the fiber again
+            // at once: multiple bounces on the microsurface are outside the single-scattering
+            // model, so it is lost. This is the reverse of the entry condition ωi·n > 0, so
+            // it keeps the simulation reciprocal (physics.md §1.4c).
+            if w_out.0 * px + w_out.1 * py <= 0.0 {
+                add_scaled(&mut lost, &w, 1.0);
+                return Outcome {
+                    exit: None,
+                    w: [0.0; 3],
+                    lost,
+                };
+            }
+            return Outcome {
+                exit: Some((p, w_out)),
+                w,
+                lost,
+            };
+        }
+        if p >= MAX_SEGMENTS {
+            add_scaled(&mut lost, &w, 1.0);
+            return Outcome {
+                exit: None,
+                w: [0.0; 3],
+                lost,
+            };
+        }
+        // Travel inside along the chord: t = −2 (P·d⊥)/|d⊥|² is the 3-D length because d is a
+        // unit vector (physics.md §3.2). P·d⊥ ≥ 0 means the ray, although below the tilted
+        // mesosurface, points out of the circle: the scale geometry is inconsistent there, and
+        // the path is lost (never happens at a = 0).
+        d = w_out;
+        let q = d.0 * d.0 + d.1 * d.1;
+        let pd = px * d.0 + py * d.1;
+        if pd >= 0.0 || q < 1e-300 {
+            add_scaled(&mut lost, &w, 1.0);
+            return Outcome {
+                exit: None,
+                w: [0.0; 3],
+                lost,
+            };
+        }
+        let t = -2.0 * pd / q;
+        for (x, s) in w.iter_mut().zip(scene.sigma_a) {
+            if s > 0.0 {
+                *x *= libm::exp(-s * t);
+            }
+        }
+        let (nx, ny) = (px + t * d.0, py + t * d.1);
+        let r = 1.0 / (nx * nx + ny * ny).sqrt();
+        px = nx * r;
+        py = ny * r;
+        p += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The smooth tilted R exit at offset h is the mirror of ωi about n_a (physics.md §2.5.1):
+    /// sin θr = −sin θi + 2(ωi·n_a) sin a.
+    #[test]
+    fn smooth_tilted_mirror() {
+        let alpha = 3f64.to_radians();
+        let scene = Scene::new(1.55, 0.0, alpha, [0.0; 3], 0.3);
+        let mut found = 0;
+        for k in 0..200 {
+            let mut rng = PathRng::new(3, 0, k);
+            let h = -0.8 + 0.008 * k as f64;
+            let o = trace(&scene, h, &mut rng);
+            if let Some((0, wo)) = o.exit {
+                let a = -alpha;
+                let gamma = libm::asin(h);
+                let wi_n = libm::cos(a) * libm::cos(0.3) * libm::cos(gamma)
+                    + libm::sin(a) * libm::sin(0.3);
+                let want = -libm::sin(0.3) + 2.0 * wi_n * libm::sin(a);
+                assert!((wo.2 - want).abs() < 1e-12, "h={h}: {} vs {want}", wo.2);
+                found += 1;
+            }
+        }
+        assert!(found > 0);
+    }
+
+    /// σa = 0: exit weight + lost = 1 for every single path, to rounding.
+    #[test]
+    fn per_path_energy_balance() {
+        let scene = Scene::new(1.55, 0.3, 0.05, [0.0; 3], 0.7);
+        for k in 0..2000 {
+            let mut rng = PathRng::new(5, 1, k);
+            let h = 2.0 * rng.uniform() - 1.0;
+            let o = trace(&scene, h, &mut rng);
+            for c in 0..3 {
+                assert!((o.w[c] + o.lost[c] - 1.0).abs() < 1e-12, "{o:?}");
+            }
+        }
+    }
+}
