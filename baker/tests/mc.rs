@@ -7,6 +7,7 @@
 
 use fiberlut::{FiberParams, Lobe, Rgb};
 use fiberlut_bake::mc::fit::fit_lobe;
+use fiberlut_bake::mc::path::Cause;
 use fiberlut_bake::mc::{json::to_json, simulate, McConfig, McResult};
 use fiberlut_bake::physics::attenuation::attenuations;
 use fiberlut_bake::physics::fresnel::fresnel_dielectric;
@@ -163,6 +164,18 @@ fn energy_accounting() {
                         r.lost[c] > 0.0,
                         "β={beta} θi={t}: masking must lose something"
                     );
+                    // Without tilt, the tilt-only causes cannot occur (docs/mc.md).
+                    if alpha == 0.0 {
+                        for cause in [
+                            Cause::BackFacingScale,
+                            Cause::ReEntering,
+                            Cause::InconsistentChord,
+                        ] {
+                            assert_eq!(r.lost_by_cause[cause as usize][c], 0.0, "{cause:?}");
+                        }
+                    }
+                    let parts: f64 = r.lost_by_cause.iter().map(|x| x[c]).sum();
+                    assert!(parts > 0.0 && parts.is_finite());
                     if beta <= 0.1 || t <= 30.0 {
                         assert!(
                             r.lost[c] <= 0.05,
@@ -370,4 +383,39 @@ fn deterministic_across_thread_counts() {
     cfg.seed = 2;
     let c = one.install(|| simulate(&cfg, &|_| {}).unwrap());
     assert_ne!(a.lobes, c.lobes, "the seed must matter");
+}
+
+/// The independent rough-cylinder MC of physics.md §5.6 (θi = 0.3 rad, α = 0, separable
+/// Smith, Option A weights, 1e5 paths, "noise roughly ±0.001 on energies"): per-lobe energies
+/// and W within 3·√(0.001² + se²). Only β where its cap (p ≤ 30) cannot matter: at β = 0.08
+/// and 0.2, 0.2–0.5% of the energy exits after 30–64 segments here (TIR trapping), which the
+/// reference counted as lost. This is the test that sees the exit masking G₁(ωo).
+#[test]
+fn matches_independent_rough_mc_of_physics_5_6() {
+    let rows = [
+        (0.02, [0.0771, 0.8529, 0.0553, 0.0120], 0.9973),
+        (0.4, [0.0611, 0.6548, 0.0394, 0.1112], 0.8666),
+    ];
+    for (beta, lobes, w) in rows {
+        let r = run(
+            0.3f64.to_degrees(),
+            params(beta, 0.0, [0.0; 3]),
+            1_000_000,
+            8,
+            8,
+        );
+        for l in Lobe::ALL {
+            let a = r.lobe(l);
+            let tol = 3.0 * (1e-6 + a.stderr[0] * a.stderr[0]).sqrt();
+            assert!(
+                (a.albedo[0] - lobes[l.index()]).abs() <= tol,
+                "β={beta} {l}: {} vs {} (tol {tol})",
+                a.albedo[0],
+                lobes[l.index()]
+            );
+        }
+        let tot = r.total_albedo()[0];
+        let tol = 3.0 * (1e-6 + r.lost_stderr[0] * r.lost_stderr[0]).sqrt();
+        assert!((tot - w).abs() <= tol, "β={beta}: W {tot} vs {w}");
+    }
 }

@@ -148,7 +148,7 @@ fn table(r: &mc::McResult, seconds: f64) -> String {
         c.theta_i.to_degrees(),
         p.eta,
         p.beta,
-        p.alpha.to_degrees(),
+        crate::mc::json::deg(p.alpha),
         p.sigma_a.0
     );
     wl!(
@@ -195,6 +195,16 @@ fn table(r: &mc::McResult, seconds: f64) -> String {
         r.lost[2],
         mean(r.lost_stderr)
     );
+    let mut rest = mean(r.lost);
+    w!(out, "lost by cause (mean of rgb):");
+    for cause in crate::mc::path::Cause::ALL {
+        let v = mean(r.lost_by_cause[cause as usize]);
+        rest -= v;
+        if v != 0.0 {
+            w!(out, " {}={:.5}", cause.name(), v);
+        }
+    }
+    wl!(out, " weight_complement={rest:.5}");
     out.push('\n');
     wl!(
         out,

@@ -1,6 +1,7 @@
 //! The `mc --json` document of contract.md §3.
 //!
-//! Extensions beyond the contract (allowed by it): `lost_stderr`, `bins_theta_o`, `bins_phi`,
+//! Extensions beyond the contract (allowed by it): `lost_stderr`, `lost_by_cause` (the parts
+//! of `lost` by what ended the paths, plus `weight_complement`; docs/mc.md), `bins_theta_o`, `bins_phi`,
 //! and per φ bin `weight_stderr` and the moment fit `cone` (degrees) and `variance`
 //! (radians², of M_c), present where the bin is not empty. `weight` is the mean of RGB.
 
@@ -8,6 +9,7 @@ use fiberlut::Lobe;
 use serde::Serialize;
 
 use super::fit::fit_lobe;
+use super::path::Cause;
 use super::McResult;
 
 #[derive(Serialize)]
@@ -60,11 +62,12 @@ struct Doc {
     lobes: Lobes<LobeOut>,
     lost: [f64; 3],
     lost_stderr: [f64; 3],
+    lost_by_cause: serde_json::Map<String, serde_json::Value>,
     phi_moments: Lobes<Vec<PhiOut>>,
 }
 
 /// Degrees, rounded to 1e-12 so that a θi given as 30° prints as 30, not 29.999999999999996.
-fn deg(x: f64) -> f64 {
+pub(crate) fn deg(x: f64) -> f64 {
     (x.to_degrees() * 1e12).round() / 1e12
 }
 
@@ -113,6 +116,19 @@ pub fn to_json(result: &McResult, seconds: f64) -> String {
         },
         lost: result.lost,
         lost_stderr: result.lost_stderr,
+        lost_by_cause: {
+            let mut m = serde_json::Map::new();
+            let mut rest = result.lost;
+            for cause in Cause::ALL {
+                let v = result.lost_by_cause[cause as usize];
+                for c in 0..3 {
+                    rest[c] -= v[c];
+                }
+                m.insert(cause.name().into(), serde_json::json!(v));
+            }
+            m.insert("weight_complement".into(), serde_json::json!(rest));
+            m
+        },
         phi_moments: Lobes {
             r: phi(Lobe::R),
             tt: phi(Lobe::Tt),

@@ -24,7 +24,7 @@ pub mod rng;
 use fiberlut::{FiberParams, InvalidInput, Lobe};
 use rayon::prelude::*;
 
-use path::{trace, Scene};
+use path::{trace, Cause, Scene};
 use rng::PathRng;
 
 /// Number of batches for the batch-means standard errors (physics.md §3.5 asks for ≥ 32).
@@ -137,6 +137,9 @@ pub struct McResult {
     /// Energy lost to masking, back-facing scales and the segment cap, with its stderr, RGB.
     pub lost: [f64; 3],
     pub lost_stderr: [f64; 3],
+    /// `lost` split by what ended the paths, indexed by [`Cause`] as usize, RGB; the
+    /// remainder `lost − Σ lost_by_cause` is the weight complement (docs/mc.md).
+    pub lost_by_cause: [[f64; 3]; Cause::COUNT],
     /// Per lobe, `bins_phi` φ bins.
     pub phi: [Vec<PhiBin>; 4],
     /// Per lobe, S (1/sr, RGB) per (sin θo, φ) bin, row-major with `k * bins_phi + j` for the
@@ -200,6 +203,7 @@ fn bin_index(s: f64, phi_abs: f64, k: usize, l: usize) -> (usize, usize) {
 struct Tally {
     albedo: [[f64; 3]; 4],
     lost: [f64; 3],
+    lost_by_cause: [[f64; 3]; Cause::COUNT],
     /// Per lobe × φ bin: Σw (RGB), Σw̄, Σw̄², Σw̄ s, Σw̄ s² (w̄ = mean of RGB).
     phi_w: Vec<[f64; 3]>,
     phi_m: Vec<[f64; 4]>,
@@ -213,6 +217,7 @@ impl Tally {
         Tally {
             albedo: [[0.0; 3]; 4],
             lost: [0.0; 3],
+            lost_by_cause: [[0.0; 3]; Cause::COUNT],
             phi_w: vec![[0.0; 3]; 4 * l],
             phi_m: vec![[0.0; 4]; 4 * l],
             hist: vec![[0.0; 3]; 4 * k * l],
@@ -230,6 +235,9 @@ impl Tally {
             add3(a, b);
         }
         add3(&mut self.lost, &o.lost);
+        for (a, b) in self.lost_by_cause.iter_mut().zip(&o.lost_by_cause) {
+            add3(a, b);
+        }
         for (a, b) in self.phi_w.iter_mut().zip(&o.phi_w) {
             add3(a, b);
         }
@@ -267,6 +275,11 @@ fn run_batch(
         let o = trace(scene, h, &mut rng);
         for c in 0..3 {
             t.lost[c] += o.lost[c];
+        }
+        if let Some((cause, w)) = o.terminated {
+            for (a, x) in t.lost_by_cause[cause as usize].iter_mut().zip(w) {
+                *a += x;
+            }
         }
         if let Some((p, wo)) = o.exit {
             let l = Lobe::from_segments(p).index();
@@ -408,6 +421,7 @@ pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McRes
         lobes,
         lost,
         lost_stderr,
+        lost_by_cause: total.lost_by_cause.map(|x| x.map(|v| v / nf)),
         phi,
         hist,
         hist_stderr,

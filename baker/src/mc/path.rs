@@ -56,6 +56,68 @@ pub struct Outcome {
     /// throughput of a path terminated by masking, a back-facing scale, a geometric
     /// inconsistency or the segment cap. Absorbed energy is *not* in here.
     pub lost: [f64; 3],
+    /// Why a path without an exit ended, and the throughput it carried then (that part of
+    /// `lost`; the rest of `lost` is the weight complement Σ w·(1 − g)).
+    pub terminated: Option<(Cause, [f64; 3])>,
+}
+
+/// Why a path ended without an exit (docs/mc.md, "What is lost").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cause {
+    /// ωin·n_a ≤ 0: the back of a tilted scale (physics.md §3.7).
+    BackFacingScale = 0,
+    /// ωin·m ≤ 0: a sampled facet seen from behind.
+    FacetBehind = 1,
+    /// The entry event (reflection or refraction) left on the wrong side of the mesosurface.
+    BelowAtEntry = 2,
+    /// An internal reflection left on the wrong side of the mesosurface.
+    BelowAtInternalReflection = 3,
+    /// An exit refraction left on the wrong side of the mesosurface.
+    BelowAtExit = 4,
+    /// An exit direction into the macro-surface (it would hit the fiber again).
+    ReEntering = 5,
+    /// A direction under the tilted mesosurface that points out of the circle.
+    InconsistentChord = 6,
+    /// The 64-segment cap.
+    SegmentCap = 7,
+}
+
+impl Cause {
+    pub const COUNT: usize = 8;
+    pub const ALL: [Cause; Cause::COUNT] = [
+        Cause::BackFacingScale,
+        Cause::FacetBehind,
+        Cause::BelowAtEntry,
+        Cause::BelowAtInternalReflection,
+        Cause::BelowAtExit,
+        Cause::ReEntering,
+        Cause::InconsistentChord,
+        Cause::SegmentCap,
+    ];
+    /// The name used in JSON.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Cause::BackFacingScale => "back_facing_scale",
+            Cause::FacetBehind => "facet_behind",
+            Cause::BelowAtEntry => "below_surface_at_entry",
+            Cause::BelowAtInternalReflection => "below_surface_at_internal_reflection",
+            Cause::BelowAtExit => "below_surface_at_exit",
+            Cause::ReEntering => "re_entering_exit",
+            Cause::InconsistentChord => "inconsistent_chord",
+            Cause::SegmentCap => "segment_cap",
+        }
+    }
+}
+
+#[inline(always)]
+fn stop(mut lost: [f64; 3], w: [f64; 3], cause: Cause) -> Outcome {
+    add_scaled(&mut lost, &w, 1.0);
+    Outcome {
+        exit: None,
+        w: [0.0; 3],
+        lost,
+        terminated: Some((cause, w)),
+    }
 }
 
 #[inline(always)]
@@ -95,23 +157,13 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         let c_in = w_in.dot(nu);
         if c_in <= 0.0 {
             // The back of a tilted scale (physics.md §3.7, "tilt-induced invisibility").
-            add_scaled(&mut lost, &w, 1.0);
-            return Outcome {
-                exit: None,
-                w: [0.0; 3],
-                lost,
-            };
+            return stop(lost, w, Cause::BackFacingScale);
         }
         let (m, cos_m) = sample_beckmann(nu, scene.beta, rng.uniform(), rng.uniform());
         let c = w_in.dot(m);
         if c <= 0.0 {
             // A facet seen from behind: zero weight (the χ⁺ of G₁(ωin, m)).
-            add_scaled(&mut lost, &w, 1.0);
-            return Outcome {
-                exit: None,
-                w: [0.0; 3],
-                lost,
-            };
+            return stop(lost, w, Cause::FacetBehind);
         }
         // Exact dielectric Fresnel on the facet; 1 under total internal reflection.
         let f = fresnel_dielectric(c, eta_rel);
@@ -124,12 +176,14 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         // (physics.md §3.2): above for a reflection, below for a refraction.
         let c_out = w_out.dot(nu);
         if (reflected && c_out <= 0.0) || (!reflected && c_out >= 0.0) {
-            add_scaled(&mut lost, &w, 1.0);
-            return Outcome {
-                exit: None,
-                w: [0.0; 3],
-                lost,
+            let cause = if p == 0 {
+                Cause::BelowAtEntry
+            } else if reflected {
+                Cause::BelowAtInternalReflection
+            } else {
+                Cause::BelowAtExit
             };
+            return stop(lost, w, cause);
         }
         // Walter et al. 2007, Eq. 41 with separable Smith: g = |ωin·m| G₁(ωin) G₁(ωout) /
         // (|ωin·ν| |m·ν|). The χ⁺ sign conditions hold by the checks above.
@@ -145,26 +199,17 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
             // model, so it is lost. This is the reverse of the entry condition ωi·n > 0, so
             // it keeps the simulation reciprocal (physics.md §1.4c).
             if w_out.0 * px + w_out.1 * py <= 0.0 {
-                add_scaled(&mut lost, &w, 1.0);
-                return Outcome {
-                    exit: None,
-                    w: [0.0; 3],
-                    lost,
-                };
+                return stop(lost, w, Cause::ReEntering);
             }
             return Outcome {
                 exit: Some((p, w_out)),
                 w,
                 lost,
+                terminated: None,
             };
         }
         if p >= MAX_SEGMENTS {
-            add_scaled(&mut lost, &w, 1.0);
-            return Outcome {
-                exit: None,
-                w: [0.0; 3],
-                lost,
-            };
+            return stop(lost, w, Cause::SegmentCap);
         }
         // Travel inside along the chord: t = −2 (P·d⊥)/|d⊥|² is the 3-D length because d is a
         // unit vector (physics.md §3.2). P·d⊥ ≥ 0 means the ray, although below the tilted
@@ -174,12 +219,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         let q = d.0 * d.0 + d.1 * d.1;
         let pd = px * d.0 + py * d.1;
         if pd >= 0.0 || q < 1e-300 {
-            add_scaled(&mut lost, &w, 1.0);
-            return Outcome {
-                exit: None,
-                w: [0.0; 3],
-                lost,
-            };
+            return stop(lost, w, Cause::InconsistentChord);
         }
         let t = -2.0 * pd / q;
         for (x, s) in w.iter_mut().zip(scene.sigma_a) {
