@@ -419,3 +419,37 @@ fn matches_independent_rough_mc_of_physics_5_6() {
         assert!((tot - w).abs() <= tol, "β={beta}: W {tot} vs {w}");
     }
 }
+
+/// TT and TRT widths against the independent MC of physics.md §5.6 (β = 0.08, θi = 0.3 rad,
+/// α = 0; "±2% on widths"): fitted √v within 3·√(0.02² + own relative noise²) (≈ 6%).
+#[test]
+fn tt_trt_widths_match_independent_mc_of_physics_5_6() {
+    let r = run(
+        0.3f64.to_degrees(),
+        params(0.08, 0.0, [0.0; 3]),
+        2_000_000,
+        8,
+        36,
+    );
+    // (lobe, φ bin of 5°, reference width): φ = 3.01, 2.49, 1.96 rad for TT, 0.13 for TRT.
+    let rows = [
+        (Lobe::Tt, 34usize, 0.0480),
+        (Lobe::Tt, 28, 0.057),
+        (Lobe::Tt, 22, 0.073),
+        (Lobe::Trt, 1, 0.176),
+    ];
+    for (lobe, j, want) in rows {
+        let fits = fit_lobe(&r, lobe);
+        let f = fits[j].expect("bin reached");
+        let got = f.v.sqrt();
+        // Relative noise of a width from n effective samples is 1/√(2n); the bin's weight over
+        // its standard error is √n.
+        let sqrt_n = r.phi[lobe.index()][j].weight / r.phi[lobe.index()][j].weight_stderr;
+        let own = 1.0 / (sqrt_n * 2f64.sqrt());
+        let tol = 3.0 * (0.02f64.powi(2) + own * own).sqrt();
+        assert!(
+            (got / want - 1.0).abs() <= tol,
+            "{lobe} φ bin {j}: √v {got} vs {want} (tol {tol})"
+        );
+    }
+}

@@ -88,3 +88,54 @@ pub fn write_histograms(result: &McResult, path: &Path) -> std::result::Result<(
         err(e.to_string())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mc::{simulate, McConfig};
+    use fiberlut::FiberParams;
+
+    #[test]
+    fn round_trip_layout_and_values() {
+        let mut cfg = McConfig::new(0.5, FiberParams::default(), 20_000);
+        cfg.bins_theta_o = 10;
+        cfg.bins_phi = 6;
+        let r = simulate(&cfg, &|_| {}).unwrap();
+        let dir = std::env::temp_dir().join(format!("fiberlut-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("h.exr");
+        write_histograms(&r, &path).unwrap();
+        let img = read_all_flat_layers_from_file(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(img.layer_data.len(), 1);
+        let layer = &img.layer_data[0];
+        assert_eq!(layer.size, Vec2(6, 10));
+        let names: Vec<String> = layer
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        assert_eq!(names.len(), 12);
+        assert!(layer
+            .attributes
+            .other
+            .contains_key(&Text::from("fiberlut_mc")));
+        for l in Lobe::ALL {
+            let ch = layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name == Text::from(format!("{}.G", l.name()).as_str()))
+                .expect("channel present");
+            let v: Vec<f32> = ch.sample_data.values_as_f32().collect();
+            for y in 0..10 {
+                for x in 0..6 {
+                    // Top row (y = 0) is the highest sin θo bin.
+                    let want = r.hist[l.index()][(9 - y) * 6 + x][1] as f32;
+                    assert_eq!(v[y * 6 + x], want, "{l} ({x}, {y})");
+                }
+            }
+        }
+    }
+}
