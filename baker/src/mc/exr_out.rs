@@ -126,7 +126,7 @@ mod tests {
                 .channel_data
                 .list
                 .iter()
-                .find(|c| c.name == Text::from(format!("{}.G", l.name()).as_str()))
+                .find(|c| c.name.to_string() == format!("{}.G", l.name()))
                 .expect("channel present");
             let v: Vec<f32> = ch.sample_data.values_as_f32().collect();
             for y in 0..10 {
