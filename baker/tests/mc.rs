@@ -7,7 +7,7 @@
 
 use fiberlut::{FiberParams, Lobe, Rgb};
 use fiberlut_bake::mc::fit::fit_lobe;
-use fiberlut_bake::mc::path::Cause;
+use fiberlut_bake::mc::path::{Cause, Projection};
 use fiberlut_bake::mc::{json::to_json, simulate, McConfig, McResult};
 use fiberlut_bake::physics::attenuation::attenuations;
 use fiberlut_bake::physics::fresnel::fresnel_dielectric;
@@ -187,6 +187,16 @@ fn energy_accounting() {
             }
         }
     }
+    // Projection::Meso books the risers' share 1 − ρ as lost: the identity still holds.
+    for t in [-40.0, 0.0, 60.0] {
+        let mut cfg = McConfig::new(f64::to_radians(t), params(0.2, 3.0, [0.0; 3]), 50_000);
+        cfg.projection = Projection::Meso;
+        let r = simulate(&cfg, &|_| {}).unwrap();
+        assert!(
+            (r.total_albedo()[0] + r.lost[0] - 1.0).abs() < 1e-12,
+            "meso θi={t}"
+        );
+    }
     // With absorption the books no longer close: the absorbed energy is neither.
     let r = run(30.0, params(0.1, 2.0, [0.0, 0.3, 1.0]), 100_000, 8, 8);
     let tot = r.total_albedo();
@@ -311,7 +321,14 @@ fn tilt_signs() {
 /// by ωi·n_a; see docs/mc.md and `reciprocity_with_tilt`.)
 #[test]
 fn reciprocity() {
-    reciprocity_at(0.0);
+    reciprocity_at(0.0, Projection::Macro);
+}
+
+/// With `Projection::Meso` (every interface weight times (ωin·n_a)/(ωin·n)) the tilted fiber is
+/// reciprocal too: the same pairs and bins as `reciprocity_with_tilt`, which fails for `Macro`.
+#[test]
+fn reciprocity_with_tilt_meso_projection() {
+    reciprocity_at(2.0, Projection::Meso);
 }
 
 /// physics.md §1.4c claims reciprocity for any α. With alpha = 2° this simulator measures a
@@ -320,10 +337,10 @@ fn reciprocity() {
 #[test]
 #[ignore = "known discrepancy: the physics.md section 3.1 geometry is not reciprocal for alpha != 0"]
 fn reciprocity_with_tilt() {
-    reciprocity_at(2.0);
+    reciprocity_at(2.0, Projection::Macro);
 }
 
-fn reciprocity_at(alpha: f64) {
+fn reciprocity_at(alpha: f64, projection: Projection) {
     let (k, l) = (20usize, 9usize);
     // sin θ at bin centres: −1 + (j + ½)·2/k.
     let centre = |j: usize| libm::asin(-1.0 + (j as f64 + 0.5) * 2.0 / k as f64);
@@ -334,12 +351,18 @@ fn reciprocity_at(alpha: f64) {
     let mut checked = 0;
     for (ja, jb) in pairs {
         let (ta, tb) = (centre(ja), centre(jb));
-        let fwd = run(ta.to_degrees(), p, 4_000_000, k, l);
-        let rev = run(tb.to_degrees(), p, 4_000_000, k, l);
+        let run_p = |t: f64| {
+            let mut cfg = McConfig::new(t, p, 4_000_000);
+            cfg.bins_theta_o = k;
+            cfg.bins_phi = l;
+            cfg.projection = projection;
+            simulate(&cfg, &|_| {}).expect("valid configuration")
+        };
+        let (fwd, rev) = (run_p(ta), run_p(tb));
         for (lobe, phis) in [
             (Lobe::R, [1usize, 4]),
             (Lobe::Tt, [7, 8]),
-            (Lobe::Trt, [0, 2]),
+            (Lobe::Trt, [0, 1]),
         ] {
             for jp in phis {
                 let i_f = jb * l + jp;

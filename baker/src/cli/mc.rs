@@ -8,7 +8,7 @@ use clap::Args;
 use fiberlut::{FiberParams, Lobe, Rgb};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::mc::{self, fit::fit_all, McConfig};
+use crate::mc::{self, fit::fit_all, path::Projection, McConfig};
 
 /// Arguments of `fiberlut mc`. Angles in degrees.
 #[derive(Args, Debug, Clone)]
@@ -40,6 +40,11 @@ pub struct McArgs {
     /// Bins in |φ| over [0°, 180°].
     #[arg(long = "bins-phi", default_value_t = 36)]
     pub bins_phi: usize,
+    /// Which normal measures the power an interface intercepts: `macro` (physics.md §3.1,
+    /// energy-exact) or `meso` (the tilted scale faces; reciprocal for any alpha). Equal at
+    /// alpha = 0; see docs/mc.md.
+    #[arg(long, default_value = "macro", value_parser = ["macro", "meso"])]
+    pub projection: String,
     /// Write the per-lobe histograms of S (1/sr) to this OpenEXR file.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -94,6 +99,11 @@ pub fn config(args: &McArgs) -> anyhow::Result<McConfig> {
         seed: args.seed,
         bins_theta_o: args.bins_theta_o,
         bins_phi: args.bins_phi,
+        projection: if args.projection == "meso" {
+            Projection::Meso
+        } else {
+            Projection::Macro
+        },
     };
     cfg.validate()?;
     Ok(cfg)
@@ -144,12 +154,13 @@ fn table(r: &mc::McResult, seconds: f64) -> String {
     let p = &c.params;
     wl!(
         out,
-        "mc  theta_i = {:.3}°  eta = {}  beta = {}  alpha = {}°  sigma_a = {:?}",
+        "mc  theta_i = {:.3}°  eta = {}  beta = {}  alpha = {}°  sigma_a = {:?}  projection = {}",
         c.theta_i.to_degrees(),
         p.eta,
         p.beta,
         crate::mc::json::deg(p.alpha),
-        p.sigma_a.0
+        p.sigma_a.0,
+        c.projection.name()
     );
     wl!(
         out,

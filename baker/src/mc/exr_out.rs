@@ -41,7 +41,7 @@ pub fn write_histograms(result: &McResult, path: &Path) -> std::result::Result<(
         }
     }
     let meta = format!(
-        "{{\"theta_i\":{},\"eta\":{},\"beta\":{},\"alpha\":{},\"sigma_a\":[{},{},{}],\"paths\":{},\"seed\":{},\"unit\":\"1/sr\"}}",
+        "{{\"theta_i\":{},\"eta\":{},\"beta\":{},\"alpha\":{},\"sigma_a\":[{},{},{}],\"paths\":{},\"seed\":{},\"projection\":\"{}\",\"unit\":\"1/sr\"}}",
         c.theta_i.to_degrees(),
         c.params.eta,
         c.params.beta,
@@ -50,7 +50,8 @@ pub fn write_histograms(result: &McResult, path: &Path) -> std::result::Result<(
         c.params.sigma_a.0[1],
         c.params.sigma_a.0[2],
         c.paths,
-        c.seed
+        c.seed,
+        c.projection.name()
     );
     let mut attrs = LayerAttributes::named("mc");
     attrs.other.insert(

@@ -24,7 +24,7 @@ pub mod rng;
 use fiberlut::{FiberParams, InvalidInput, Lobe};
 use rayon::prelude::*;
 
-use path::{trace, Cause, Scene};
+use path::{trace, Cause, Projection, Scene};
 use rng::PathRng;
 
 /// Number of batches for the batch-means standard errors (physics.md §3.5 asks for ≥ 32).
@@ -61,6 +61,9 @@ pub struct McConfig {
     pub bins_theta_o: usize,
     /// Bins in the folded azimuth |φ| over [0, π].
     pub bins_phi: usize,
+    /// Which normal measures the power an interface intercepts ([`Projection`]; default
+    /// `Macro`, the geometry of physics.md §3.1).
+    pub projection: Projection,
 }
 
 impl McConfig {
@@ -73,6 +76,7 @@ impl McConfig {
             seed: 1,
             bins_theta_o: 64,
             bins_phi: 36,
+            projection: Projection::Macro,
         }
     }
 
@@ -340,7 +344,10 @@ fn batch_stderr(totals: &[f64], sizes: &[u64]) -> f64 {
 pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McResult, McError> {
     cfg.validate()?;
     let p = &cfg.params;
-    let scene = Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i);
+    let scene = Scene {
+        projection: cfg.projection,
+        ..Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i)
+    };
     let theta_bits = cfg.theta_i.to_bits();
     let n = cfg.paths;
     let bounds: Vec<u64> = (0..=BATCHES as u64)

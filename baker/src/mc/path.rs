@@ -27,6 +27,37 @@ pub struct Scene {
     pub sigma_a: [f64; 3],
     /// Direction toward the light, ωi = (cos θi, 0, sin θi).
     pub omega_i: V3,
+    /// How the power arriving at an interface is shared out (see [`Projection`]).
+    pub projection: Projection,
+}
+
+/// Which normal measures the power an interface intercepts.
+///
+/// * `Macro` (default; physics.md §3.1–§3.2): the smooth cylinder with its uniform h, so the
+///   power on a surface element is ∝ ωin·n and the facets around n_a share all of it. Energy is
+///   accounted exactly, but for alpha ≠ 0 the result is not reciprocal: the per-point kernel is
+///   (ωin·n) f (ωout·n_a), whose reverse is (ωout·n) f (ωin·n_a) (the shading-normal
+///   asymmetry; docs/mc.md, "Reciprocity").
+/// * `Meso`: the tilted scale faces intercept ∝ ωin·n_a: every interface weight is multiplied
+///   by ρ = (ωin·n_a)/(ωin·n). The kernel becomes (ωin·n_a) f (ωout·n_a), symmetric, so S is
+///   reciprocal for any alpha (tested). The power 1 − ρ (the scale risers' share, which this
+///   geometry does not model) is booked as lost; where ρ > 1 (the risers' shadow on the faces
+///   is not modelled either) that booking is negative. Identical to `Macro` at alpha = 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Projection {
+    #[default]
+    Macro,
+    Meso,
+}
+
+impl Projection {
+    /// The name used on the command line and in JSON.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Projection::Macro => "macro",
+            Projection::Meso => "meso",
+        }
+    }
 }
 
 impl Scene {
@@ -41,6 +72,7 @@ impl Scene {
             cos_a: libm::cos(a),
             sigma_a,
             omega_i: V3(ct.max(0.0), 0.0, st),
+            projection: Projection::Macro,
         }
     }
 }
@@ -188,6 +220,22 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         // Walter et al. 2007, Eq. 41 with separable Smith: g = |ωin·m| G₁(ωin) G₁(ωout) /
         // (|ωin·ν| |m·ν|). The χ⁺ sign conditions hold by the checks above.
         let g = c * smith_g1(c_in, scene.beta) * smith_g1(c_out.abs(), scene.beta) / (c_in * cos_m);
+        let g = match scene.projection {
+            Projection::Macro => g,
+            // ρ = (ωin·n_a)/(ωin·n) on the incident side; ωin·n > 0 on entry (h ∈ (−1, 1))
+            // and at every chord's end (the chord arrives from inside the circle).
+            Projection::Meso => {
+                let c_macro = if inside {
+                    -(w_in.0 * px + w_in.1 * py)
+                } else {
+                    w_in.0 * px + w_in.1 * py
+                };
+                if c_macro <= 0.0 {
+                    return stop(lost, w, Cause::BackFacingScale);
+                }
+                g * c_in / c_macro
+            }
+        };
         add_scaled(&mut lost, &w, 1.0 - g);
         for x in w.iter_mut() {
             *x *= g;
