@@ -5,9 +5,16 @@
 //! variance where the model has them. Angles are radians and follow
 //! [`fiberlut::conventions`]; no model redefines an angle.
 
+pub mod baseline;
+pub mod chiang16;
+pub mod deon11;
+pub mod marschner03;
+
 use fiberlut::{Angles, FiberParams, Lobe, Rgb};
 
 use crate::physics::quadrature::GaussLegendre;
+
+pub mod deon14;
 
 /// One lobe's contribution at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
