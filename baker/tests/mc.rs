@@ -349,6 +349,7 @@ fn reciprocity_at(alpha: f64, projection: Projection) {
     let pairs = [(11usize, 6usize), (14, 4)];
     let p = params(0.3, alpha, [0.0; 3]);
     let mut checked = 0;
+    let mut failures = Vec::new();
     for (ja, jb) in pairs {
         let (ta, tb) = (centre(ja), centre(jb));
         let run_p = |t: f64| {
@@ -372,17 +373,29 @@ fn reciprocity_at(alpha: f64, projection: Projection) {
                 let y = rev.hist[lobe.index()][i_r][0] / libm::cos(ta);
                 let sy = rev.hist_stderr[lobe.index()][i_r] / libm::cos(ta);
                 let s = (sx * sx + sy * sy).sqrt();
-                assert!(s < 0.05 * x, "{lobe} {ja}/{jb}/{jp}: too noisy ({x} ± {s})");
-                assert!(
-                    (x - y).abs() < 3.5 * s,
-                    "{lobe} θ=({:.2}°, {:.2}°) φ bin {jp}: S/cosθo {x} vs reverse {y} (σ {s})",
+                let what = format!(
+                    "{lobe} θ=({:.2}°, {:.2}°) φ bin {jp}: S/cosθo {x:.6} vs reverse {y:.6}, \
+                     ratio {:.4} ± {:.4} (z = {:.2})",
                     ta.to_degrees(),
-                    tb.to_degrees()
+                    tb.to_degrees(),
+                    x / y,
+                    s / y,
+                    (x - y) / s
                 );
+                eprintln!("{what}");
+                assert!(s < 0.05 * x, "{what}: too noisy");
+                if (x - y).abs() >= 3.5 * s {
+                    failures.push(what);
+                }
                 checked += 1;
             }
         }
     }
+    assert!(
+        failures.is_empty(),
+        "not reciprocal within 3.5σ:\n{}",
+        failures.join("\n")
+    );
     assert_eq!(checked, 12);
 }
 
