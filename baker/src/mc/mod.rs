@@ -87,7 +87,7 @@ impl McConfig {
         {
             return Err(InvalidInput {
                 name: "theta_i",
-                value: self.theta_i.to_degrees(),
+                value: self.theta_i,
                 requirement: "must be finite with |theta_i| <= 90 degrees",
             }
             .into());
