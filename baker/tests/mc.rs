@@ -489,3 +489,25 @@ fn tt_trt_widths_match_independent_mc_of_physics_5_6() {
         );
     }
 }
+
+/// The histograms hold S (1/sr): Σ S·Ω_B over the bins is the lobe's albedo, and the φ
+/// moments' weights sum to its mean-of-RGB albedo.
+#[test]
+fn histograms_are_normalized_by_exact_solid_angle() {
+    let r = run(25.0, params(0.2, 2.0, [0.2, 0.5, 1.0]), 100_000, 16, 10);
+    let omega = r.bin_solid_angle();
+    assert!((omega - 2.0 * (2.0 / 16.0) * (core::f64::consts::PI / 10.0)).abs() < 1e-15);
+    for l in Lobe::ALL {
+        for c in 0..3 {
+            let s: f64 = r.hist[l.index()].iter().map(|v| v[c] * omega).sum();
+            let a = r.lobe(l).albedo[c];
+            assert!(
+                (s - a).abs() <= 1e-12 * a.max(1e-300),
+                "{l}[{c}]: {s} vs {a}"
+            );
+        }
+        let w: f64 = r.phi[l.index()].iter().map(|b| b.weight).sum();
+        let mean = r.lobe(l).albedo.iter().sum::<f64>() / 3.0;
+        assert!((w - mean).abs() <= 1e-12, "{l}: {w} vs {mean}");
+    }
+}
