@@ -5,5 +5,6 @@
 pub mod bake;
 pub mod cli;
 pub mod io;
+pub mod mc;
 pub mod model;
 pub mod physics;

@@ -8,6 +8,7 @@ pub mod bake;
 pub mod eval;
 pub mod inspect;
 pub mod lut;
+pub mod mc;
 pub mod params;
 pub mod sample;
 
@@ -31,6 +32,8 @@ pub enum Command {
     Albedo(albedo::AlbedoArgs),
     /// What a table file holds
     Inspect(inspect::InspectArgs),
+    /// The Monte Carlo ground truth at one θi
+    Mc(mc::McArgs),
 }
 
 /// Run one parsed command line.
@@ -41,5 +44,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sample(a) => sample::run(a),
         Command::Albedo(a) => albedo::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Mc(args) => mc::run(args),
     }
 }
