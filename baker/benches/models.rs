@@ -1,8 +1,10 @@
-//! ns per `eval` (all lobes, RGB) of every analytic model, measured in one run.
+//! ns per `eval` (all lobes, RGB) of every analytic model and of a lobe-form table of deon14 at
+//! the default resolution (eval, pdf and sample, through the runtime in f32), measured in one
+//! run so that the ratios are meaningful.
 //!
-//! `cargo bench -p fiberlut-bake --bench models`. Each model evaluates the same 2048 random
+//! `cargo bench -p fiberlut-bake --bench models`. Each case evaluates the same 2048 random
 //! configurations per repetition; the figure is the median over repetitions of the mean ns
-//! per eval (the machines are shared and noisy, so medians, not means, are reported).
+//! per call (the machines are shared and noisy, so medians, not means, are reported).
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -16,6 +18,21 @@ fn splitmix(state: &mut u64) -> f64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Median, min and max over 15 repetitions of the mean ns per call of `f` over `n` inputs.
+fn time(n: usize, mut f: impl FnMut(usize)) -> (f64, f64, f64) {
+    let mut reps: Vec<f64> = (0..15)
+        .map(|_| {
+            let t = Instant::now();
+            for i in 0..n {
+                f(i);
+            }
+            t.elapsed().as_secs_f64() * 1e9 / n as f64
+        })
+        .collect();
+    reps.sort_by(f64::total_cmp);
+    (reps[reps.len() / 2], reps[0], reps[reps.len() - 1])
 }
 
 fn main() {
@@ -82,4 +99,58 @@ fn main() {
             reps[reps.len() - 1]
         );
     }
+
+    // A deon14 table at the default resolution, from the same parameters.
+    let text = "[[material]]\nname = \"bench\"\nmodel = \"deon14\"\nsigma_a = [0.2, 0.4, 0.8]\n";
+    let manifest = fiberlut_bake::bake::manifest::Manifest::parse(text, "bench.toml").unwrap();
+    let job = &fiberlut_bake::bake::plan::plan(&manifest, text, "bench.toml").unwrap()[0];
+    let d = fiberlut_bake::bake::plan::DEFAULT_LOBE_RESOLUTION;
+    let res = fiberlut_bake::bake::tables::Res {
+        theta_i: d.theta_i,
+        phi: d.phi,
+        theta_o: 0,
+    };
+    let table = fiberlut_bake::bake::tables::compute(job, res).unwrap();
+    let bytes = fiberlut_bake::bake::run::build_flut(&table, "").unwrap();
+    let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
+    let mat = &lut.materials()[0];
+    let q = fiberlut::Query::FULL;
+    let p32: Vec<[f32; 3]> = pts
+        .iter()
+        .map(|a| [a.theta_i as f32, a.theta_o as f32, a.phi as f32])
+        .collect();
+    let us: Vec<[f32; 3]> = (0..pts.len())
+        .map(|_| {
+            [
+                splitmix(&mut st) as f32,
+                splitmix(&mut st) as f32,
+                splitmix(&mut st) as f32,
+            ]
+        })
+        .collect();
+    let n = pts.len();
+    let (m, lo, hi) = time(n, |i| {
+        black_box(mat.eval(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
+    });
+    println!(
+        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+        format!("lobe table eval ({} B)", mat.table_bytes()),
+        m,
+        lo,
+        hi
+    );
+    let (m, lo, hi) = time(n, |i| {
+        black_box(mat.pdf(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
+    });
+    println!(
+        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+        "lobe table pdf", m, lo, hi
+    );
+    let (m, lo, hi) = time(n, |i| {
+        black_box(mat.sample(&q, black_box(p32[i][0]), us[i]));
+    });
+    println!(
+        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+        "lobe table sample", m, lo, hi
+    );
 }

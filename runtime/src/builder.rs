@@ -78,7 +78,8 @@ pub struct MaterialSpec {
 
 impl MaterialSpec {
     /// The default resolution (the baker's too): all lobes, θi 64 nodes uniform in θi over
-    /// [−90°, 90°], φ 33 nodes over [0, π], θo 32 nodes uniform in sin θo (dense), f16.
+    /// [−90°, 90°], φ 65 nodes over [0, π], θo 32 nodes uniform in sin θo (dense), f16.
+    /// At this resolution a deon14 table is within 0.5% of the model (docs/performance.md).
     ///
     /// θi is uniform in the angle, not in sin θi: every lobe's cone follows θi almost
     /// linearly, and uniform sin θi nodes leave wide gaps at grazing angles (at 32 nodes the
@@ -98,7 +99,7 @@ impl MaterialSpec {
                 nodes: 64,
             },
             theta_i_mirror: false,
-            phi_nodes: 33,
+            phi_nodes: 65,
             theta_o_nodes: 32,
             param_axes: Vec::new(),
             dtype: Dtype::F16,

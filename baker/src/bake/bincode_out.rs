@@ -63,3 +63,58 @@ pub fn decode(bytes: &[u8]) -> Result<BincodeTable, String> {
     }
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec};
+    use fiberlut::format::Provenance;
+    use fiberlut::Rgb;
+
+    fn table() -> Vec<u8> {
+        let mut spec = MaterialSpec::new("t", "analytic-test");
+        spec.theta_i.nodes = 4;
+        spec.phi_nodes = 5;
+        let mut b = LutBuilder::new(Provenance {
+            baker: "test".into(),
+            input_hash: "h".into(),
+        });
+        b.add_lobe_material(&spec, |p| {
+            [LobeNode {
+                n: Rgb::splat(0.1 + 0.01 * p.phi),
+                theta_cone: -p.theta_i,
+                v: 0.01,
+            }; 4]
+        })
+        .unwrap();
+        b.to_bytes().unwrap()
+    }
+
+    #[test]
+    fn round_trip_holds_the_flut_values() {
+        let flut = table();
+        let t = decode(&encode(&flut).unwrap()).unwrap();
+        let aligned = AlignedBytes::copy_from(&flut);
+        let lut = Lut::from_bytes(aligned.as_bytes()).unwrap();
+        assert_eq!(&t.metadata, lut.metadata());
+        assert_eq!(
+            t.values[0],
+            lut.materials()[0].stored_values().collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn hostile_input_is_an_error_not_an_abort() {
+        // A length prefix claiming ~2^60 elements: without the limit bincode 2.0.1 would try
+        // to allocate it and abort the process (rust-notes.md).
+        let hostile = [
+            0x12u8, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f, 0x01, 0x02, 0x03,
+        ];
+        assert!(decode(&hostile).is_err());
+        let mut good = encode(&table()).unwrap();
+        good.truncate(good.len() - 3);
+        assert!(decode(&good)
+            .unwrap_err()
+            .contains("not a fiberlut bincode export"));
+    }
+}

@@ -8,8 +8,8 @@
 //! parameter node) or a 3D texture.
 //!
 //! Channels (f16, the very values of the `.flut` array):
-//! * lobe form: `N.R`, `N.G`, `N.B` (azimuthal density, per radian), `cone` (radians),
-//!   `lnv` (natural log of the variance, radians²);
+//! * lobe form: `N.R`, `N.G`, `N.B` (azimuthal density, per radian), `cone_offset`
+//!   (θcone + θi of the row's node, radians), `sigma` (the lobe width √v, radians);
 //! * dense form: `S.R`, `S.G`, `S.B` (1/sr).
 //!
 //! The JSON metadata attribute holds the material's metadata (axes, parameters, lobes,
@@ -25,7 +25,7 @@ use crate::io::exr::{write_exr, ExrError, Part};
 /// Channel names per representation, in record order.
 pub fn channel_names(r: Representation) -> &'static [&'static str] {
     match r {
-        Representation::Lobe => &["N.R", "N.G", "N.B", "cone", "lnv"],
+        Representation::Lobe => &["N.R", "N.G", "N.B", "cone_offset", "sigma"],
         Representation::Dense => &["S.R", "S.G", "S.B"],
     }
 }

@@ -1,11 +1,192 @@
-//! Tables from the Monte Carlo ground truth (filled in with the simulator).
+//! Tables from the Monte Carlo ground truth (physics.md §2.6).
+//!
+//! One simulation per (parameter node, θi node), with φ bins laid out so that every table
+//! node gets its own bin centred on it: the simulation uses 2(n_φ − 1) half-width bins over
+//! [0, π], and node j collects half-bins 2j − 1 and 2j (the end nodes one half-bin each).
+//! Lobe form: per node, N_p is the bin's albedo per unit φ and (θcone, v) the exact moment
+//! fit of its sin-moments (the "MC-fitted" lobes). Dense form: S_p per (sin θo, φ) node is the
+//! histogram value of the bin centred on it, built the same way in sin θo.
+//!
+//! Node values are bin averages, which differ from point values by O(Δ²) curvature; the
+//! statistical noise of each node is reported by the simulation (docs/mc.md).
+
+use fiberlut::longitudinal::fit_moments;
+use fiberlut::{Lobe, Rgb};
+
+use super::manifest::Representation;
 use super::plan::Job;
-use super::tables::{Res, Table, TableError};
+use super::tables::{param_combos, select_lobes, table_spec, NodeValues, Res, Table, TableError};
+use crate::mc::{simulate, McConfig, McResult};
+use crate::model::LobeParams;
+
+/// Largest |θi| simulated, radians (89.5°). A beam exactly along the axis meets the fiber at
+/// zero projected width, where S is only defined as a limit; the ±90° nodes take the values of
+/// ±89.5°.
+pub const THETA_I_MAX: f64 = 89.5 * core::f64::consts::PI / 180.0;
+
+/// Histogram bins in sin θo for the lobe form (only moments are used; the histogram is a
+/// by-product).
+const LOBE_BINS_SIN: usize = 16;
+
+/// Half-width bins `2j − 1` and `2j` of a node j (clamped at the ends).
+fn node_bins(j: usize, n_nodes: usize) -> impl Iterator<Item = usize> {
+    let n_bins = 2 * (n_nodes - 1);
+    [2 * j as isize - 1, 2 * j as isize]
+        .into_iter()
+        .filter(move |&b| b >= 0 && (b as usize) < n_bins)
+        .map(|b| b as usize)
+}
+
+fn run(
+    job: &Job,
+    combo: &[usize],
+    theta_i: f64,
+    bins_sin: usize,
+    bins_phi: usize,
+) -> Result<McResult, TableError> {
+    let mut cfg = McConfig::new(
+        theta_i.clamp(-THETA_I_MAX, THETA_I_MAX),
+        job.params_at(combo),
+        job.paths,
+    );
+    cfg.seed = job.seed;
+    cfg.bins_theta_o = bins_sin;
+    cfg.bins_phi = bins_phi;
+    simulate(&cfg, &|_| {}).map_err(|e| TableError::Source {
+        material: job.name.clone(),
+        message: e.to_string(),
+    })
+}
+
+/// Lobe-form node values of one lobe from one run: N per unit φ (over the full circle) and the
+/// moment-fitted cone and variance per φ node.
+fn lobe_nodes(r: &McResult, lobe: Lobe, n_phi: usize, theta_i: f64) -> Vec<LobeParams> {
+    let bins = &r.phi[lobe.index()];
+    let mut out: Vec<Option<LobeParams>> = (0..n_phi)
+        .map(|j| {
+            let (mut w, mut wrgb, mut s1, mut s2, mut width) = (0.0, [0.0; 3], 0.0, 0.0, 0.0);
+            for b in node_bins(j, n_phi) {
+                let bin = &bins[b];
+                width += bin.phi_hi - bin.phi_lo;
+                for c in 0..3 {
+                    wrgb[c] += bin.weight_rgb[c];
+                }
+                if let (Some(m1), Some(m2)) = (bin.mean_sin, bin.mean_sin2) {
+                    w += bin.weight;
+                    s1 += bin.weight * m1;
+                    s2 += bin.weight * m2;
+                }
+            }
+            // The folded bin holds ±φ: per unit φ over the circle, divide by twice its width.
+            let n = Rgb(wrgb.map(|x| x / (2.0 * width)));
+            (w > 0.0).then(|| {
+                let f = fit_moments(s1 / w, s2 / w);
+                LobeParams {
+                    n,
+                    cone: f.theta_c,
+                    v: f.v,
+                }
+            })
+        })
+        .collect();
+    // Nodes no path reached carry N = 0; give them the nearest fitted shape (or the specular
+    // cone) so the interpolated shapes stay sensible next to them.
+    let fallback = LobeParams {
+        n: Rgb::zero(),
+        cone: -theta_i.clamp(-THETA_I_MAX, THETA_I_MAX),
+        v: 0.1,
+    };
+    let filled: Vec<LobeParams> = (0..n_phi)
+        .map(|j| {
+            out[j].unwrap_or_else(|| {
+                let near = (1..n_phi).find_map(|d| {
+                    let a = j.checked_sub(d).and_then(|k| out[k]);
+                    let b = (j + d < n_phi).then(|| out[j + d]).flatten();
+                    a.or(b)
+                });
+                LobeParams {
+                    n: Rgb::zero(),
+                    ..near.unwrap_or(fallback)
+                }
+            })
+        })
+        .collect();
+    out.clear();
+    filled
+}
 
 /// Compute a Monte Carlo material's node values.
-pub fn compute(job: &Job, _res: Res) -> Result<Table, TableError> {
-    Err(TableError::Source {
-        material: job.name.clone(),
-        message: "the Monte Carlo source is not wired in yet".into(),
-    })
+pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
+    let spec = table_spec(job, res);
+    let combos = param_combos(job);
+    let thetas: Vec<f64> = (0..res.theta_i).map(|i| spec.theta_i.node(i)).collect();
+    let values = match job.representation {
+        Representation::Lobe => {
+            let mut v = Vec::with_capacity(combos.len() * res.theta_i * res.phi);
+            for c in &combos {
+                for &ti in &thetas {
+                    let r = run(job, c, ti, LOBE_BINS_SIN, 2 * (res.phi - 1))?;
+                    let per: [Vec<LobeParams>; 4] =
+                        core::array::from_fn(|l| lobe_nodes(&r, Lobe::ALL[l], res.phi, ti));
+                    for j in 0..res.phi {
+                        v.push(core::array::from_fn(|l| per[l][j]));
+                    }
+                }
+            }
+            NodeValues::Lobe(v)
+        }
+        Representation::Dense => {
+            let mut v = Vec::with_capacity(combos.len() * res.theta_i * res.theta_o * res.phi);
+            let (bs, bp) = (2 * (res.theta_o - 1), 2 * (res.phi - 1));
+            for c in &combos {
+                for &ti in &thetas {
+                    let r = run(job, c, ti, bs, bp)?;
+                    for k in 0..res.theta_o {
+                        for j in 0..res.phi {
+                            // Average of the histogram bins centred on node (k, j), by area.
+                            let mut acc = [Rgb::zero(); 4];
+                            let mut n = 0.0;
+                            for kb in node_bins(k, res.theta_o) {
+                                for jb in node_bins(j, res.phi) {
+                                    n += 1.0;
+                                    for (l, a) in acc.iter_mut().enumerate() {
+                                        *a += Rgb(r.hist[l][kb * bp + jb]);
+                                    }
+                                }
+                            }
+                            v.push(acc.map(|a| a * (1.0 / n)));
+                        }
+                    }
+                }
+            }
+            NodeValues::Dense(v)
+        }
+    };
+    let mut table = Table {
+        spec,
+        values,
+        dropped: Vec::new(),
+        folded: false,
+    };
+    select_lobes(&mut table, &job.lobes, res);
+    Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn node_bins_cover_each_half_bin_once() {
+        let n = 5;
+        let mut seen = vec![0; 2 * (n - 1)];
+        for j in 0..n {
+            for b in node_bins(j, n) {
+                seen[b] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&s| s == 1));
+        assert_eq!(node_bins(0, n).collect::<Vec<_>>(), vec![0]);
+        assert_eq!(node_bins(4, n).collect::<Vec<_>>(), vec![7]);
+    }
 }

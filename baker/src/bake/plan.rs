@@ -16,11 +16,11 @@ use crate::model::registry::ModelKind;
 use crate::physics::absorption::{sigma_a_from_color, sigma_a_from_melanin};
 
 /// Default lobe-form resolution: θi nodes (uniform in θi over [−90°, 90°]) × φ nodes over
-/// [0, π]. At 64 × 33 a deon14 table is within 0.5% (S-weighted relative L2) of the model;
+/// [0, π]. At 64 × 65 a deon14 table is within 0.5% (S-weighted relative L2) of the model;
 /// docs/performance.md gives error and size at other resolutions.
 pub const DEFAULT_LOBE_RESOLUTION: Resolution = Resolution {
     theta_i: 64,
-    phi: 33,
+    phi: 65,
     theta_o: None,
 };
 /// Default dense-form resolution (θo uniform in sin θo).
@@ -457,7 +457,7 @@ mod tests {
             j.resolution,
             ResolutionChoice::Fixed {
                 theta_i: 64,
-                phi: 33,
+                phi: 65,
                 theta_o: None
             }
         );

@@ -323,7 +323,7 @@ fn bake_table(job: &Job) -> Result<(Table, HeldOut), BakeError> {
                 },
             )?;
             let bytes = build_flut(&t, "")?;
-            let e = held_out_error(job, bytes.as_bytes(), 0x5eed);
+            let e = claimed_error(job, bytes.as_bytes());
             Ok((t, e))
         }
         ResolutionChoice::Tolerance(tol) => {
@@ -338,7 +338,7 @@ fn bake_table(job: &Job) -> Result<(Table, HeldOut), BakeError> {
                     },
                 )?;
                 let bytes = build_flut(&t, "")?;
-                let e = held_out_error(job, bytes.as_bytes(), 0x5eed);
+                let e = claimed_error(job, bytes.as_bytes());
                 let ok = e.relative_l2.is_some_and(|x| x <= tol);
                 last = Some((t, e));
                 if ok {
@@ -348,6 +348,14 @@ fn bake_table(job: &Job) -> Result<(Table, HeldOut), BakeError> {
             Ok(last.expect("the ladder is not empty"))
         }
     }
+}
+
+/// The error the summary claims: four independent held-out runs of 4096 points, pooled.
+fn claimed_error(job: &Job, bytes: &[u8]) -> HeldOut {
+    let runs: Vec<HeldOut> = (0..4u64)
+        .map(|k| held_out_error(job, bytes, 0x5eed + k))
+        .collect();
+    HeldOut::pooled(&runs)
 }
 
 /// Encode one material as a `.flut` file (loaded back by the builder as a check).

@@ -27,6 +27,23 @@ pub struct HeldOut {
     pub relative_l2: Option<f64>,
     /// Directions used.
     pub points: usize,
+    /// The estimator's sums (∫ (T − S)²/S̄ dω, ∫ S dω), for pooling estimates.
+    pub sums: (f64, f64),
+}
+
+impl HeldOut {
+    /// The estimate from the pooled sums of several independent runs.
+    pub fn pooled(runs: &[HeldOut]) -> HeldOut {
+        let (n, d) = runs
+            .iter()
+            .fold((0.0, 0.0), |a, h| (a.0 + h.sums.0, a.1 + h.sums.1));
+        let any = runs.iter().any(|h| h.relative_l2.is_some());
+        HeldOut {
+            relative_l2: (any && d > 0.0).then(|| (n / d).sqrt()),
+            points: runs.iter().map(|h| h.points).sum(),
+            sums: (n, d),
+        }
+    }
 }
 
 /// Directions per held-out estimate.
@@ -41,8 +58,14 @@ pub fn uniform(state: &mut u64) -> f64 {
     ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// Measure ε of the single-material `.flut` in `bytes` against `job`'s source.
+/// Measure ε of the single-material `.flut` in `bytes` against `job`'s source with
+/// [`HELD_OUT_POINTS`] directions.
 pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
+    held_out_error_n(job, bytes, seed, HELD_OUT_POINTS)
+}
+
+/// [`held_out_error`] with `points` directions.
+pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> HeldOut {
     let Source::Analytic(kind) = job.source else {
         return HeldOut::default();
     };
@@ -60,7 +83,7 @@ pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
     } else {
         None
     };
-    for _ in 0..HELD_OUT_POINTS {
+    for _ in 0..points {
         let theta_i = (2.0 * uniform(&mut st) - 1.0).asin();
         let (idx_values, table_values): (Vec<f64>, Vec<f32>) = job
             .axes
@@ -134,5 +157,6 @@ pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
     HeldOut {
         relative_l2: (den > 0.0).then(|| (num / den).sqrt()),
         points: used,
+        sums: (num, den),
     }
 }

@@ -38,8 +38,8 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
         report.out_dir.display()
     );
     println!(
-        "{:<18}{:<13}{:<7}{:<20}{:>9}{:>12}{:>9}  {}",
-        "material", "model", "repr", "resolution", "bytes", "max error", "seconds", "status"
+        "{:<18}{:<13}{:<7}{:<20}{:>9}{:>12}{:>9}  status",
+        "material", "model", "repr", "resolution", "bytes", "max error", "seconds"
     );
     for m in &report.materials {
         let err = m

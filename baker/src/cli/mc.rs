@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use clap::Args;
-use fiberlut::{FiberParams, Lobe, Rgb};
+use fiberlut::Lobe;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::mc::{self, fit::fit_all, path::Projection, McConfig};
@@ -16,18 +16,10 @@ pub struct McArgs {
     /// Incidence angle θi, degrees.
     #[arg(long = "theta-i", allow_hyphen_values = true)]
     pub theta_i: f64,
-    /// Beckmann roughness β (rms slope of the microfacets).
-    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
-    pub beta: f64,
-    /// Cuticle tilt, degrees; > 0 leans the scales toward the root.
-    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
-    pub alpha: f64,
-    /// Refractive index of the fiber.
-    #[arg(long, default_value_t = 1.55, allow_hyphen_values = true)]
-    pub eta: f64,
-    /// Absorption per unit fiber radius, `r,g,b`.
-    #[arg(long = "sigma-a", default_value = "0,0,0", allow_hyphen_values = true)]
-    pub sigma_a: String,
+    /// Material parameters (the simulation reads eta, beta, alpha and the absorption given
+    /// as --sigma-a, --eumelanin/--pheomelanin or --color).
+    #[command(flatten)]
+    pub params: super::params::ParamArgs,
     /// Number of paths (at least 64).
     #[arg(long)]
     pub paths: u64,
@@ -53,42 +45,15 @@ pub struct McArgs {
     pub json: bool,
 }
 
-fn parse_rgb(name: &str, s: &str) -> anyhow::Result<Rgb<f64>> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        bail!("invalid --{name}: '{s}' (expected three comma-separated numbers r,g,b)");
-    }
-    let mut v = [0.0; 3];
-    for (x, p) in v.iter_mut().zip(&parts) {
-        *x = p
-            .parse()
-            .map_err(|_| anyhow::anyhow!("invalid --{name}: '{s}' ('{p}' is not a number)"))?;
-    }
-    Ok(Rgb(v))
-}
-
-fn check_angle(flag: &str, v: f64, max: f64) -> anyhow::Result<()> {
-    if !v.is_finite() || v.abs() > max {
-        bail!("invalid --{flag}: {v} (must be finite with |{flag}| <= {max} degrees)");
-    }
-    Ok(())
-}
-
 /// Build the library configuration from the command line (degrees → radians).
 pub fn config(args: &McArgs) -> anyhow::Result<McConfig> {
-    check_angle("theta-i", args.theta_i, 90.0)?;
-    check_angle(
-        "alpha",
-        args.alpha,
-        fiberlut::conventions::ALPHA_MAX.to_degrees(),
-    )?;
-    let params = FiberParams {
-        eta: args.eta,
-        beta: args.beta,
-        alpha: args.alpha.to_radians(),
-        sigma_a: parse_rgb("sigma-a", &args.sigma_a)?,
-        ..FiberParams::default()
-    };
+    if !args.theta_i.is_finite() || args.theta_i.abs() > 90.0 {
+        bail!(
+            "invalid theta_i: {} degrees (must lie in [-90, 90])",
+            args.theta_i
+        );
+    }
+    let params = args.params.resolve()?;
     let cfg = McConfig {
         theta_i: args
             .theta_i

@@ -13,31 +13,31 @@ use crate::physics::absorption::{sigma_a_from_color, sigma_a_from_melanin};
 #[derive(Args, Debug, Clone, Default)]
 pub struct ParamArgs {
     /// Refractive index of the fiber (> 1) [default: 1.55]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub eta: Option<f64>,
     /// Beckmann roughness (rms slope) of the fiber surface, for deon14 and mc [default: 0.1]
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub beta: Option<f64>,
     /// Longitudinal roughness in pbrt-v4's convention, [0, 1] (chiang16, deon11, marschner03) [default: 0.3]
-    #[arg(long = "beta-m")]
+    #[arg(long = "beta-m", allow_hyphen_values = true)]
     pub beta_m: Option<f64>,
     /// Azimuthal roughness in pbrt-v4's convention, [0, 1] (chiang16, deon11, marschner03) [default: 0.3]
-    #[arg(long = "beta-n")]
+    #[arg(long = "beta-n", allow_hyphen_values = true)]
     pub beta_n: Option<f64>,
     /// Cuticle tilt in degrees; positive leans the scales toward the root [default: 2]
     #[arg(long, allow_hyphen_values = true)]
     pub alpha: Option<f64>,
     /// Absorption per unit radius, as r,g,b
-    #[arg(long = "sigma-a", value_parser = parse_rgb, conflicts_with_all = ["eumelanin", "pheomelanin", "color"])]
+    #[arg(long = "sigma-a", value_parser = parse_rgb, allow_hyphen_values = true, conflicts_with_all = ["eumelanin", "pheomelanin", "color"])]
     pub sigma_a: Option<[f64; 3]>,
     /// Eumelanin concentration (pbrt-v4's absorption constants)
-    #[arg(long, conflicts_with = "color")]
+    #[arg(long, conflicts_with = "color", allow_hyphen_values = true)]
     pub eumelanin: Option<f64>,
     /// Pheomelanin concentration (pbrt-v4's absorption constants)
-    #[arg(long, conflicts_with = "color")]
+    #[arg(long, conflicts_with = "color", allow_hyphen_values = true)]
     pub pheomelanin: Option<f64>,
     /// Target colour r,g,b in (0, 1], inverted with Chiang et al.'s fit at beta_n
-    #[arg(long, value_parser = parse_rgb)]
+    #[arg(long, value_parser = parse_rgb, allow_hyphen_values = true)]
     pub color: Option<[f64; 3]>,
 }
 

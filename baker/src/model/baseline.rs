@@ -320,7 +320,7 @@ mod tests {
         assert!(e.to_string().contains("eta"));
         let e = validate(&FiberParams::default(), Some(1.5)).unwrap_err();
         assert_eq!(e.parameter(), "h");
-        assert!(e.to_string().contains("`h`"));
+        assert!(e.to_string().contains("invalid h"));
     }
 
     /// Acceptance: no NaN/Inf (and no negative value) from any model on a grid of extreme

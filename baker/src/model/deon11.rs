@@ -271,6 +271,35 @@ mod tests {
         }
     }
 
+    /// Where the acceptance tolerance holds: θi ∈ {0°, 30°} over the whole roughness grid
+    /// (docs/models.md gives every cell of the full grid; it fails at 60° and 85° for wide
+    /// lobes).
+    #[test]
+    fn white_furnace_at_moderate_incidence() {
+        use rayon::prelude::*;
+        let mut cases = Vec::new();
+        for &bm in &BETAS {
+            for &bn in &[0.1, 0.9] {
+                for &t in &[0.0f64, 30.0] {
+                    cases.push((bm, bn, t));
+                }
+            }
+        }
+        let res: Vec<_> = cases
+            .par_iter()
+            .map(|&(bm, bn, t)| {
+                let a = Deon11::new(params(bm, bn)).unwrap().albedo(t.to_radians());
+                (a.iter().fold(Rgb::zero(), |x, y| x + *y).0[0], bm, bn, t)
+            })
+            .collect();
+        for &(tot, bm, bn, t) in &res {
+            assert!(
+                (tot - 1.0).abs() < 1e-2,
+                "β_m={bm} β_n={bn} θi={t}°: W = {tot}"
+            );
+        }
+    }
+
     /// As the longitudinal lobes narrow, θd → −θi over them and the furnace becomes exact
     /// (σa = 0, α = 0, β_m = 0.02, every θi of the acceptance grid).
     #[test]

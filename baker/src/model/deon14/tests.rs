@@ -3,7 +3,6 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
-use crate::model::{integrate_albedo, AlbedoQuadrature};
 use crate::physics::fresnel::fresnel_dielectric;
 use crate::physics::geometry::{bravais_index, dphi_dh};
 use crate::physics::quadrature::GaussLegendre;
@@ -273,14 +272,17 @@ fn r_lobe_equals_seed_closed_forms() {
             - 2.0 * a.sin() * ((phi / 2.0).cos() * a.cos() * ti.cos() + a.sin() * ti.sin());
         let cone = -s.asin();
         let sqrt_v = 2f64.sqrt() * beta * (phi / 2.0).cos();
-        let v = (sqrt_v * sqrt_v).max(1e-4 * beta * beta).max(1e-10);
+        // The documented floor (binds only within 7e-6 rad of φ = π).
+        let v = (sqrt_v * sqrt_v).max(v_floor(beta));
         assert!(
             (lp.cone - cone).abs() < 1e-12,
             "θi={ti} φ={phi}: {} vs {cone}",
             lp.cone
         );
+        // Compared as widths: 1e-12 relative, plus the rounding of cos(φ/2) near its zero at
+        // φ = π (an absolute error of ~1e-16 in φ/2 times the slope √2 β).
         assert!(
-            (lp.v - v).abs() <= 1e-12 * v,
+            (lp.v.sqrt() - v.sqrt()).abs() <= 1e-12 * v.sqrt() + 1e-15 * beta,
             "θi={ti} φ={phi} β={beta}: {} vs {v}",
             lp.v
         );
@@ -304,8 +306,12 @@ fn reference_r_values_physics_5_6() {
         if phi < 180.0 {
             assert!((lp.v.sqrt() - sv).abs() < 1e-6, "φ={phi}: {}", lp.v.sqrt());
         } else {
-            // Floored: √v = 0.01 β.
-            assert!((lp.v.sqrt() - 1e-3).abs() < 1e-12, "φ=180: {}", lp.v.sqrt());
+            // Floored at φ = π.
+            assert!(
+                (lp.v - v_floor(0.1)).abs() < 1e-20,
+                "φ=180: {}",
+                lp.v.sqrt()
+            );
         }
     }
     // φ = 0 is exactly −θi + 2α in the table's sign.
@@ -461,29 +467,36 @@ fn albedo_override_matches_phi_quadrature_of_n() {
 
 #[test]
 fn albedo_override_matches_integrate_albedo() {
-    // The trait's generic quadrature of eval (uniform panels in sin θo and φ) against the
-    // override, where its panels resolve the lobes (β = 0.3).
+    // Quadrature of eval against the override: per φ node, the θo-integral of S cos θo by
+    // adaptive Gauss–Kronrod (which resolves the R lobe even where √v_R → 0 near φ = π), then
+    // Gauss–Legendre panels over φ ∈ [0, π], doubled for φ < 0.
     let m = Deon14::new(FiberParams {
         beta: 0.3,
         sigma_a: Rgb::new(0.2, 0.5, 1.0),
         ..FiberParams::default()
     })
     .unwrap();
+    let gl = GaussLegendre::new(8);
     for &ti in &[0.2, 0.9] {
-        let q = integrate_albedo(
-            &m,
-            ti,
-            &AlbedoQuadrature {
-                panels_sin_theta: 96,
-                panels_phi: 16,
-                order: 8,
-            },
-        );
+        let mut q = [Rgb::<f64>::zero(); 4];
+        let panels = 48;
+        for k in 0..panels {
+            let (a, b) = (
+                PI * k as f64 / panels as f64,
+                PI * (k + 1) as f64 / panels as f64,
+            );
+            for (phi, w) in gl.mapped(a, b) {
+                let mo = crate::bake::moments::lobe_moments(&m, ti, phi);
+                for p in 0..4 {
+                    q[p] += mo[p].n * (2.0 * w);
+                }
+            }
+        }
         let ex = m.albedo(ti);
         let worst = (0..12)
             .map(|i| (q[i / 3].0[i % 3] - ex[i / 3].0[i % 3]).abs())
             .fold(0.0, f64::max);
-        println!("integrate_albedo vs override at θi={ti}: max abs diff {worst:.2e}");
+        println!("quadrature of eval vs override at θi={ti}: max abs diff {worst:.2e}");
         for p in 0..4 {
             for c in 0..3 {
                 assert!(
