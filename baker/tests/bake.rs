@@ -151,6 +151,8 @@ fn fixed_material_keeps_albedo_and_has_no_axes() {
         .map(|a| a["name"].as_str().unwrap())
         .collect();
     assert_eq!(axes, ["theta_i", "phi"]);
+    // σa = 0 is grey: one colour channel per record (N, cone offset, σ), 4 lobes × 64 × 65.
+    assert_eq!(v["materials"][0]["bytes"], 4 * 64 * 65 * 3 * 2);
     for theta in ["0", "30", "60", "85"] {
         let t: serde_json::Value = serde_json::from_slice(
             &fiberlut(
@@ -250,5 +252,177 @@ fn bad_manifests_fail_cleanly() {
         !out.status.success() && err.contains("output folder") && err.contains("blocker"),
         "{err}"
     );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn every_source_and_representation_bakes_and_loads() {
+    let d = scratch("sources");
+    std::fs::write(
+        d.join("s.toml"),
+        r#"
+[output]
+dir = "o"
+formats = ["flut", "exr"]
+
+[[material]]
+name = "tol"
+model = "deon14"
+beta = 0.3
+tolerance = 0.02
+
+[[material]]
+name = "dense"
+model = "deon14"
+representation = "dense"
+beta = 0.4
+resolution = { theta_i = 16, theta_o = 48, phi = 25 }
+
+[[material]]
+name = "mc_lobe"
+model = "mc"
+beta = 0.2
+paths = 20000
+resolution = { theta_i = 6, phi = 9 }
+
+[[material]]
+name = "mc_dense"
+model = "mc"
+representation = "dense"
+beta = 0.2
+paths = 20000
+resolution = { theta_i = 4, theta_o = 9, phi = 9 }
+
+[[material]]
+name = "auto"
+model = "chiang16"
+beta_m = 0.3
+beta_n = 0.3
+sigma_a = [3.0, 3.0, 3.0]
+lobes = "auto"
+resolution = { theta_i = 8, phi = 9 }
+"#,
+    )
+    .unwrap();
+    let r = bake_json(&d.join("s.toml"), None);
+    let mats = r["materials"].as_array().unwrap();
+    // The tolerance picked a resolution whose measured error meets it.
+    assert!(
+        mats[0]["max_error"].as_f64().unwrap() <= 0.02,
+        "{}",
+        mats[0]
+    );
+    assert_ne!(mats[0]["resolution"], "48x65");
+    // Dense tables report θi × θo × φ.
+    assert_eq!(mats[1]["resolution"], "16x48x25");
+    assert_eq!(mats[3]["resolution"], "4x9x9");
+    // With strong absorption chiang16's TRT stays below 0.1% of the albedo at every θi:
+    // `auto` drops it and folds its energy into res.
+    let skipped = mats[4]["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap().to_string())
+        .collect::<Vec<_>>()
+        .join("; ");
+    assert!(
+        skipped.contains("dropped") && skipped.contains("folded into res"),
+        "{skipped}"
+    );
+    for (name, theta) in [
+        ("dense", "30"),
+        ("mc_lobe", "30"),
+        ("mc_dense", "30"),
+        ("auto", "40"),
+    ] {
+        let p = d.join(format!("o/{name}.flut"));
+        let out = fiberlut(
+            &[
+                "sample",
+                "--lut",
+                p.to_str().unwrap(),
+                "--theta-i",
+                theta,
+                "--count",
+                "2000",
+                "--csv",
+            ],
+            None,
+        );
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let a: serde_json::Value = serde_json::from_slice(
+            &fiberlut(
+                &[
+                    "albedo",
+                    "--lut",
+                    p.to_str().unwrap(),
+                    "--theta-i",
+                    theta,
+                    "--json",
+                ],
+                None,
+            )
+            .stdout,
+        )
+        .unwrap();
+        let albedo_mean = (0..3).map(|c| a["total"][c].as_f64().unwrap()).sum::<f64>() / 3.0;
+        // Exact sampling: every sample's mean weight equals the table's albedo.
+        let text = String::from_utf8(out.stdout).unwrap();
+        for line in text.lines().skip(1) {
+            let f: Vec<f64> = line
+                .split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != 2)
+                .map(|(_, x)| x.parse().unwrap())
+                .collect();
+            let w = (f[6] + f[7] + f[8]) / 3.0;
+            assert!(
+                (w / albedo_mean - 1.0).abs() < 1e-3,
+                "{name}: weight {w} vs albedo {albedo_mean}"
+            );
+        }
+    }
+    // The dense deon14 table keeps the model's albedo to within its bilinear patches' error.
+    let t: serde_json::Value = serde_json::from_slice(
+        &fiberlut(
+            &[
+                "albedo",
+                "--lut",
+                d.join("o/dense.flut").to_str().unwrap(),
+                "--theta-i",
+                "30",
+                "--json",
+            ],
+            None,
+        )
+        .stdout,
+    )
+    .unwrap();
+    let m: serde_json::Value = serde_json::from_slice(
+        &fiberlut(
+            &[
+                "albedo",
+                "--model",
+                "deon14",
+                "--beta",
+                "0.4",
+                "--theta-i",
+                "30",
+                "--json",
+            ],
+            None,
+        )
+        .stdout,
+    )
+    .unwrap();
+    let (a, b) = (
+        t["total"][0].as_f64().unwrap(),
+        m["total"][0].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 0.02 * b, "dense albedo {a} vs model {b}");
     std::fs::remove_dir_all(&d).ok();
 }

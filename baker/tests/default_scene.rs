@@ -88,7 +88,11 @@ fn exr_matches_flut(dir: &Path) {
             .stored_values()
             .map(|v| half::f16::from_f32(v).to_bits())
             .collect();
-        let names = ["N.R", "N.G", "N.B", "cone_offset", "sigma"];
+        let names = fiberlut_bake::bake::exr_out::channel_names(
+            mat.representation(),
+            mat.meta().color_channels,
+        );
+        let rec = names.len();
         let parts = dump["parts"].as_array().unwrap();
         let per_lobe = values.len() / parts.len();
         for (s, part) in parts.iter().enumerate() {
@@ -100,7 +104,7 @@ fn exr_matches_flut(dir: &Path) {
                     .iter()
                     .map(|x| x.as_u64().unwrap() as u16)
                     .collect();
-                let want: Vec<u16> = block.chunks_exact(5).map(|r| r[c]).collect();
+                let want: Vec<u16> = block.chunks_exact(rec).map(|r| r[c]).collect();
                 assert!(
                     got == want,
                     "{} part {} channel {name} differs from the .flut values",

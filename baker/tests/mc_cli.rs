@@ -125,7 +125,7 @@ fn invalid_values_give_one_line_errors_naming_the_parameter() {
             &["mc", "--theta-i", "30", "--eta", "0.9", "--paths", "1000"],
             "eta",
         ),
-        (&["mc", "--theta-i", "95", "--paths", "1000"], "theta-i"),
+        (&["mc", "--theta-i", "95", "--paths", "1000"], "theta_i"),
         (
             &["mc", "--theta-i", "30", "--beta", "-0.1", "--paths", "1000"],
             "beta",

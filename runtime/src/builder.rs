@@ -205,6 +205,12 @@ pub struct LutBuilder {
     materials: Vec<(MaterialMeta, Vec<u8>)>,
 }
 
+/// Whether an RGB value is grey once stored (equal channels in f32).
+fn is_grey(c: Rgb<f64>) -> bool {
+    let (r, g, b) = (c.0[0] as f32, c.0[1] as f32, c.0[2] as f32);
+    r == g && g == b
+}
+
 fn encode(values: &[f32], dtype: Dtype) -> Option<Vec<u8>> {
     let mut out = Vec::with_capacity(values.len() * dtype.size());
     for &v in values {
@@ -320,6 +326,7 @@ impl LutBuilder {
         repr: Representation,
         axes: Vec<Axis>,
         values: Vec<f32>,
+        color_channels: u8,
     ) -> Result<(), BuildError> {
         let bytes = encode(&values, spec.dtype).ok_or_else(|| {
             BuildError::Spec(format!(
@@ -345,6 +352,7 @@ impl LutBuilder {
                 offset: 0,
                 len: values.len() as u64,
             },
+            color_channels,
         };
         self.materials.push((meta, bytes));
         Ok(())
@@ -390,14 +398,18 @@ impl LutBuilder {
                 per_node.push((q.theta_i, r));
             }
         }
-        let mut values = Vec::with_capacity(lobes.len() * per_node.len() * 5);
+        // A table whose every N is grey (r = g = b after rounding to f32) stores one colour
+        // channel (format.md §4): no absorption, or grey absorption.
+        let grey = per_node
+            .iter()
+            .all(|(_, r)| lobes.iter().all(|l| is_grey(r[l.index()].n)));
+        let nc = if grey { 1 } else { 3 };
+        let mut values = Vec::with_capacity(lobes.len() * per_node.len() * (nc + 2));
         for l in &lobes {
             for (theta_i, r) in &per_node {
                 let n = r[l.index()];
+                values.extend(n.n.0.iter().take(nc).map(|&c| c as f32));
                 values.extend_from_slice(&[
-                    n.n.0[0] as f32,
-                    n.n.0[1] as f32,
-                    n.n.0[2] as f32,
                     // Stored as the offset from the specular cone −θi (format.md §4).
                     (n.theta_cone
                         .clamp(-core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_2)
@@ -406,7 +418,7 @@ impl LutBuilder {
                 ]);
             }
         }
-        self.push(spec, Representation::Lobe, axes, values)?;
+        self.push(spec, Representation::Lobe, axes, values, nc as u8)?;
         Ok(self)
     }
 
@@ -445,13 +457,17 @@ impl LutBuilder {
                 }
             }
         }
-        let mut values = Vec::with_capacity(lobes.len() * per_node.len() * 3);
+        let grey = per_node
+            .iter()
+            .all(|r| lobes.iter().all(|l| is_grey(r[l.index()])));
+        let nc = if grey { 1 } else { 3 };
+        let mut values = Vec::with_capacity(lobes.len() * per_node.len() * nc);
         for l in &lobes {
             for r in &per_node {
-                values.extend(r[l.index()].0.iter().map(|&c| c as f32));
+                values.extend(r[l.index()].0.iter().take(nc).map(|&c| c as f32));
             }
         }
-        self.push(spec, Representation::Dense, axes, values)?;
+        self.push(spec, Representation::Dense, axes, values, nc as u8)?;
         Ok(self)
     }
 

@@ -84,11 +84,12 @@ impl Representation {
             Representation::Dense => "dense",
         }
     }
-    /// Channels per node record.
-    pub const fn channels(self) -> usize {
+    /// Values per node record with `color` colour channels (1 or 3): N…, θcone + θi, σ for
+    /// the lobe form; S… for the dense form.
+    pub const fn record_len(self, color: usize) -> usize {
         match self {
-            Representation::Lobe => 5,
-            Representation::Dense => 3,
+            Representation::Lobe => color + 2,
+            Representation::Dense => color,
         }
     }
 }
@@ -196,6 +197,9 @@ pub struct MaterialMeta {
     /// θi axis covers θi ≥ 0 only; S(−θi, −θo, φ) = S(θi, θo, φ) gives the rest (α = 0).
     pub theta_i_mirror: bool,
     pub array: ArrayRef,
+    /// Colour channels of N (lobe form) or S (dense form): 3 (RGB), or 1 when every stored
+    /// value is grey (r = g = b, e.g. no or grey absorption), which the builder detects.
+    pub color_channels: u8,
 }
 
 /// The metadata block (postcard-encoded).

@@ -8,7 +8,8 @@
 //! The core is `no_std` + `alloc`; the `std` feature (default) adds `std::error::Error` impls
 //! and the builder.
 #![cfg_attr(not(feature = "std"), no_std)]
-#![forbid(unsafe_code)]
+// No unsafe code, except the one documented call that maps a file (feature `mmap`).
+#![deny(unsafe_code)]
 // `!(x > 0.0)` is used on purpose: unlike `x <= 0.0` it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
@@ -24,6 +25,8 @@ pub mod conventions;
 pub mod format;
 pub mod longitudinal;
 pub mod lut;
+#[cfg(feature = "mmap")]
+pub mod mmap;
 pub mod real;
 
 pub use aligned::{Aligned64, AlignedBytes};

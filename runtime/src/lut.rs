@@ -279,6 +279,9 @@ pub struct Material<'a> {
     theta_o: Grid,
     phi: Grid,
     mirror: bool,
+    /// Colour channels per record (1 grey, 3 RGB) and values per record.
+    nc: usize,
+    rec_len: usize,
     /// RGB albedo per (slot, outer node).
     node_albedo: Vec<Rgb>,
     /// Mean-channel albedo per (slot, outer node): the mixture weights of the sampler.
@@ -498,7 +501,12 @@ impl<'a> Material<'a> {
         let hp = core::f64::consts::FRAC_PI_2;
         let tol = 1e-9;
         let mut outer = [Grid::new(Warp::Linear, 0.0, 0.0, 1); MAX_PARAM_AXES + 1];
-        let mut count: usize = n_slots * repr.channels();
+        let nc = meta.color_channels as usize;
+        if nc != 1 && nc != 3 {
+            return Err(invalid(m, "color_channels must be 1 or 3"));
+        }
+        let rec_len = repr.record_len(nc);
+        let mut count: usize = n_slots * rec_len;
         for (a, ax) in meta.axes.iter().enumerate() {
             let expect = if a < n_params {
                 AxisRole::Param
@@ -613,10 +621,20 @@ impl<'a> Material<'a> {
             }
         };
         // Values.
-        let ch = repr.channels();
         for i in 0..data.len() {
             let v = data.get(i);
-            let c = i % ch;
+            // Channel index in the lobe record's layout N…, Δ, σ (3, 4 for RGB records).
+            let c = match repr {
+                Representation::Lobe => {
+                    let c = i % rec_len;
+                    if c < nc {
+                        0
+                    } else {
+                        c + 3 - nc
+                    }
+                }
+                Representation::Dense => 0,
+            };
             let bad = |what| LoadError::BadValue {
                 material: m,
                 index: i,
@@ -648,6 +666,8 @@ impl<'a> Material<'a> {
             theta_o,
             phi,
             mirror: meta.theta_i_mirror,
+            nc,
+            rec_len,
             node_albedo: Vec::new(),
             node_weight: Vec::new(),
             cdf: Vec::new(),
@@ -675,14 +695,14 @@ impl<'a> Material<'a> {
             Representation::Lobe => {
                 self.cdf = Vec::with_capacity(nsk * nphi);
                 for sk in 0..nsk {
-                    let rec = |j: usize| (sk * nphi + j) * 5;
+                    let rec = |j: usize| (sk * nphi + j) * self.rec_len;
                     let mut acc = [0.0f32; 3];
                     let mut cum = 0.0f32;
                     self.cdf.push(0.0);
                     for j in 0..nphi - 1 {
                         let (a, b) = (rec(j), rec(j + 1));
                         for (c, acc_c) in acc.iter_mut().enumerate() {
-                            *acc_c += 0.5 * h * (self.data.get(a + c) + self.data.get(b + c));
+                            *acc_c += 0.5 * h * (self.color_at(a, c) + self.color_at(b, c));
                         }
                         let ma = self.mean_at(a);
                         let mb = self.mean_at(b);
@@ -700,7 +720,7 @@ impl<'a> Material<'a> {
                 self.cdf = Vec::with_capacity(nsk * nx * nphi);
                 self.xcdf = Vec::with_capacity(nsk * nx);
                 for sk in 0..nsk {
-                    let rec = |i: usize, j: usize| ((sk * nx + i) * nphi + j) * 3;
+                    let rec = |i: usize, j: usize| ((sk * nx + i) * nphi + j) * self.rec_len;
                     let mut acc = [0.0f32; 3];
                     let mut xcum = 0.0f32;
                     let mut prev_row = 0.0f32;
@@ -711,7 +731,7 @@ impl<'a> Material<'a> {
                         for j in 0..nphi - 1 {
                             let (a, b) = (rec(i, j), rec(i, j + 1));
                             for (c, r) in racc.iter_mut().enumerate() {
-                                *r += 0.5 * h * (self.data.get(a + c) + self.data.get(b + c));
+                                *r += 0.5 * h * (self.color_at(a, c) + self.color_at(b, c));
                             }
                             cum += 0.5 * h * (self.mean_at(a) + self.mean_at(b));
                             self.cdf.push(cum);
@@ -735,8 +755,18 @@ impl<'a> Material<'a> {
         }
     }
 
+    /// Colour channel c (0..3) of the record starting at r (grey records repeat their one
+    /// channel).
+    #[inline(always)]
+    fn color_at(&self, r: usize, c: usize) -> f32 {
+        self.data.get(if self.nc == 3 { r + c } else { r })
+    }
+
     #[inline(always)]
     fn mean_at(&self, r: usize) -> f32 {
+        if self.nc == 1 {
+            return self.data.get(r);
+        }
         mean3(self.data.get(r), self.data.get(r + 1), self.data.get(r + 2))
     }
 
@@ -843,17 +873,31 @@ impl<'a> Material<'a> {
     #[inline]
     fn lobe_record(&self, s: usize, c: &Corners, pj: usize, pt: f32) -> [f32; 5] {
         let nphi = self.phi.n;
+        let (nc, rl) = (self.nc, self.rec_len);
+        // Stored channel feeding each output channel N_r, N_g, N_b, Δ, σ.
+        let src = if nc == 3 {
+            [0, 1, 2, 3, 4]
+        } else {
+            [0, 0, 0, 1, 2]
+        };
         let mut r = [0.0f32; 5];
         for k in 0..c.n {
             let w = c.w[k];
             if w == 0.0 {
                 continue;
             }
-            let base = ((s * self.n_outer + c.idx[k] as usize) * nphi + pj) * 5;
+            let base = ((s * self.n_outer + c.idx[k] as usize) * nphi + pj) * rl;
             let (w0, w1) = (w * (1.0 - pt), w * pt);
             for (ch, rc) in r.iter_mut().enumerate() {
-                *rc += w0 * self.data.get(base + ch) + w1 * self.data.get(base + 5 + ch);
+                if nc == 1 && (ch == 1 || ch == 2) {
+                    continue;
+                }
+                *rc += w0 * self.data.get(base + src[ch]) + w1 * self.data.get(base + rl + src[ch]);
             }
+        }
+        if nc == 1 {
+            r[1] = r[0];
+            r[2] = r[0];
         }
         // Channel 3 holds θcone + θi_node (the cone's offset from the specular cone −θi,
         // small for every lobe, so f16 keeps it precise); interpolating it and subtracting θi
@@ -876,15 +920,20 @@ impl<'a> Material<'a> {
             if w == 0.0 {
                 continue;
             }
-            let b0 = (((s * self.n_outer + c.idx[k] as usize) * nx + p.xi) * nphi + p.pj) * 3;
-            let b1 = b0 + nphi * 3;
-            for (ch, rc) in r.iter_mut().enumerate() {
+            let rl = self.rec_len;
+            let b0 = (((s * self.n_outer + c.idx[k] as usize) * nx + p.xi) * nphi + p.pj) * rl;
+            let b1 = b0 + nphi * rl;
+            for (ch, rc) in r.iter_mut().enumerate().take(self.nc) {
                 *rc += w
                     * (w00 * self.data.get(b0 + ch)
-                        + w01 * self.data.get(b0 + 3 + ch)
+                        + w01 * self.data.get(b0 + rl + ch)
                         + w10 * self.data.get(b1 + ch)
-                        + w11 * self.data.get(b1 + 3 + ch));
+                        + w11 * self.data.get(b1 + rl + ch));
             }
+        }
+        if self.nc == 1 {
+            r[1] = r[0];
+            r[2] = r[0];
         }
         Rgb(r)
     }
@@ -1111,8 +1160,8 @@ impl<'a> Material<'a> {
         let nphi = self.phi.n;
         let cdf = &self.cdf[sk * nphi..(sk + 1) * nphi];
         let (j, uj) = search(nphi, |i| cdf[i], u1 * cdf[nphi - 1]);
-        let a = self.mean_at((sk * nphi + j) * 5);
-        let b = self.mean_at((sk * nphi + j + 1) * 5);
+        let a = self.mean_at((sk * nphi + j) * self.rec_len);
+        let b = self.mean_at((sk * nphi + j + 1) * self.rec_len);
         let t = sample_linear(uj, a, b);
         let phi_abs = ((j as f32 + t) * self.phi.step).clamp_to(0.0, PI);
         let (pj, pt) = self.phi.locate(phi_abs);
@@ -1138,7 +1187,7 @@ impl<'a> Material<'a> {
         let x = (self.theta_o.x0 + (i as f32 + tx) * self.theta_o.step).clamp_to(-1.0, 1.0);
         let cum = |j: usize| (1.0 - tx) * r0[j] + tx * r1[j];
         let (j, uj) = search(nphi, cum, uphi * cum(nphi - 1));
-        let rec = |ii: usize, jj: usize| ((sk * nx + ii) * nphi + jj) * 3;
+        let rec = |ii: usize, jj: usize| ((sk * nx + ii) * nphi + jj) * self.rec_len;
         let a = (1.0 - tx) * self.mean_at(rec(i, j)) + tx * self.mean_at(rec(i + 1, j));
         let b = (1.0 - tx) * self.mean_at(rec(i, j + 1)) + tx * self.mean_at(rec(i + 1, j + 1));
         let t = sample_linear(uj, a, b);

@@ -32,7 +32,7 @@ prov = (string(), string())
 def material():
     m = dict(name=string(), model=string(), params=vec(lambda: (string(), vec(f64))), repr=var(),
              lobes=vec(byte), axes=vec(lambda: dict(name=string(), role=var(), warp=var(), lo=f64(), hi=f64(), nodes=var())),
-             mirror=byte(), array=dict(dtype=var(), offset=var(), len=var()))
+             mirror=byte(), array=dict(dtype=var(), offset=var(), len=var()), color=byte())
     return m
 mats = vec(material)
 assert pos == len(md) and count == len(mats)
@@ -41,6 +41,6 @@ for m in mats:
     print(m['name'], m['model'], m['params'], m['repr'], m['lobes'], m['axes'], m['mirror'], m['array'])
     a = m['array']
     arr = np.frombuffer(b, dtype='<f2' if a['dtype'] == 0 else '<f4', count=a['len'], offset=po + a['offset'])
-    shape = [len(m['lobes'])] + [ax['nodes'] for ax in m['axes']] + [5 if m['repr'] == 0 else 3]
+    shape = [len(m['lobes'])] + [ax['nodes'] for ax in m['axes']] + [m['color'] + 2 if m['repr'] == 0 else m['color']]
     arr = arr.reshape(shape)
     print(shape, arr[0, 1, 0])  # R lobe, theta_i node 1 (0 rad), phi = 0

@@ -10,7 +10,8 @@
 //! Channels (f16, the very values of the `.flut` array):
 //! * lobe form: `N.R`, `N.G`, `N.B` (azimuthal density, per radian), `cone_offset`
 //!   (θcone + θi of the row's node, radians), `sigma` (the lobe width √v, radians);
-//! * dense form: `S.R`, `S.G`, `S.B` (1/sr).
+//! * dense form: `S.R`, `S.G`, `S.B` (1/sr);
+//! * grey tables (one colour channel in the `.flut`) have `N` or `S` instead of the three.
 //!
 //! The JSON metadata attribute holds the material's metadata (axes, parameters, lobes,
 //! provenance) in the `.flut` file's schema.
@@ -22,11 +23,14 @@ use half::f16;
 
 use crate::io::exr::{write_exr, ExrError, Part};
 
-/// Channel names per representation, in record order.
-pub fn channel_names(r: Representation) -> &'static [&'static str] {
-    match r {
-        Representation::Lobe => &["N.R", "N.G", "N.B", "cone_offset", "sigma"],
-        Representation::Dense => &["S.R", "S.G", "S.B"],
+/// Channel names per representation and number of colour channels (1 grey, 3 RGB), in
+/// record order.
+pub fn channel_names(r: Representation, color_channels: u8) -> &'static [&'static str] {
+    match (r, color_channels) {
+        (Representation::Lobe, 1) => &["N", "cone_offset", "sigma"],
+        (Representation::Lobe, _) => &["N.R", "N.G", "N.B", "cone_offset", "sigma"],
+        (Representation::Dense, 1) => &["S"],
+        (Representation::Dense, _) => &["S.R", "S.G", "S.B"],
     }
 }
 
@@ -39,7 +43,7 @@ pub fn table_parts(flut: &[u8]) -> Result<(Vec<Part>, String), String> {
         .first()
         .ok_or("the table holds no material")?;
     let meta = mat.meta();
-    let names = channel_names(mat.representation());
+    let names = channel_names(mat.representation(), meta.color_channels);
     let rec = names.len();
     let width = meta
         .axes

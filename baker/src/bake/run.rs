@@ -289,6 +289,9 @@ fn skipped_text(job: &Job, t: &Table) -> Vec<String> {
     if job.axes.is_empty() {
         v.push("no parameter axes".into());
     }
+    if t.is_grey() {
+        v.push("grey: one colour channel instead of three".into());
+    }
     if !t.dropped.is_empty() {
         let names: Vec<&str> = t.dropped.iter().map(|l| l.name()).collect();
         v.push(format!(

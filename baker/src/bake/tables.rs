@@ -61,6 +61,23 @@ pub enum TableError {
     Source { material: String, message: String },
 }
 
+impl Table {
+    /// Whether every stored value is grey (r = g = b in f32), so the builder stores one colour
+    /// channel instead of three.
+    pub fn is_grey(&self) -> bool {
+        let grey = |c: Rgb<f64>| c.0[0] as f32 == c.0[1] as f32 && c.0[1] as f32 == c.0[2] as f32;
+        let kept: Vec<usize> = Lobe::ALL
+            .iter()
+            .filter(|l| self.spec.lobes.contains(**l))
+            .map(|l| l.index())
+            .collect();
+        match &self.values {
+            NodeValues::Lobe(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p].n))),
+            NodeValues::Dense(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p]))),
+        }
+    }
+}
+
 /// Every combination of parameter-axis node indices, first axis slowest.
 pub fn param_combos(job: &Job) -> Vec<Vec<usize>> {
     let mut combos = vec![Vec::new()];
