@@ -87,30 +87,38 @@ pub fn i0(x: f64) -> f64 {
     }
 }
 
+/// I₀(x) − 1 for 0 ≤ x ≤ 3.75 in f32: t²(3.5156229 + t²(3.0899424 + …)), t = x/3.75
+/// (Abramowitz & Stegun 9.8.1; error below 1.6e-7 relative to I₀).
+#[inline]
+pub fn i0_minus_one_small_f32(x: f32) -> f32 {
+    let t = x / 3.75;
+    let t2 = t * t;
+    t2 * (3.515_622_9
+        + t2 * (3.089_942_4
+            + t2 * (1.206_749_2 + t2 * (0.265_973_2 + t2 * (0.036_076_8 + t2 * 0.004_581_3)))))
+}
+
+/// √x e^{−x} I₀(x) for x ≥ 3.75 in f32, with t = 3.75/x (Abramowitz & Stegun 9.8.2; error
+/// below 1.9e-7 absolute, about 5e-7 relative).
+#[inline]
+pub fn sqrt_x_i0e_large_f32(x: f32) -> f32 {
+    let t = 3.75 / x;
+    0.398_942_28
+        + t * (0.013_285_92
+            + t * (0.002_253_19
+                + t * (-0.001_575_65
+                    + t * (0.009_162_81
+                        + t * (-0.020_577_06
+                            + t * (0.026_355_37 + t * (-0.016_476_33 + t * 0.003_923_77)))))))
+}
+
 /// ln I₀e(x) in f32 from Abramowitz & Stegun 9.8.1 (|x| ≤ 3.75) and 9.8.2 (|x| > 3.75).
 pub fn ln_i0e_f32(x: f32) -> f32 {
     let x = libm::fabsf(x);
     if x <= 3.75 {
-        let t = x / 3.75;
-        let t2 = t * t;
-        // I₀(x) − 1 = t²(3.5156229 + t²(3.0899424 + …)) (A&S 9.8.1).
-        let p = t2
-            * (3.515_622_9
-                + t2 * (3.089_942_4
-                    + t2 * (1.206_749_2
-                        + t2 * (0.265_973_2 + t2 * (0.036_076_8 + t2 * 0.004_581_3)))));
-        libm::log1pf(p) - x
+        libm::log1pf(i0_minus_one_small_f32(x)) - x
     } else if x.is_finite() {
-        let t = 3.75 / x;
-        // √x e^{−x} I₀(x) (A&S 9.8.2).
-        let p = 0.398_942_28
-            + t * (0.013_285_92
-                + t * (0.002_253_19
-                    + t * (-0.001_575_65
-                        + t * (0.009_162_81
-                            + t * (-0.020_577_06
-                                + t * (0.026_355_37 + t * (-0.016_476_33 + t * 0.003_923_77)))))));
-        libm::logf(p) - 0.5 * libm::logf(x)
+        libm::logf(sqrt_x_i0e_large_f32(x)) - 0.5 * libm::logf(x)
     } else {
         f32::NEG_INFINITY
     }

@@ -323,24 +323,9 @@ fn mc_fast(theta_o: f32, cos_o: f32, theta_c: f32, v: f32) -> f32 {
     };
     let e = -2.0 * k * s * s;
     if a <= 3.75 {
-        let t = a / 3.75;
-        let t2 = t * t;
-        let p = t2
-            * (3.515_623
-                + t2 * (3.089_942_4
-                    + t2 * (1.206_749_2
-                        + t2 * (0.265_973_2 + t2 * (0.036_076_8 + t2 * 0.004_581_3)))));
-        norm * (e - a).exp() * (1.0 + p)
+        norm * (e - a).exp() * (1.0 + crate::bessel::i0_minus_one_small_f32(a))
     } else {
-        let t = 3.75 / a;
-        let p = 0.398_942_3
-            + t * (0.013_285_92
-                + t * (0.002_253_19
-                    + t * (-0.001_575_65
-                        + t * (0.009_162_81
-                            + t * (-0.020_577_06
-                                + t * (0.026_355_37 + t * (-0.016_476_33 + t * 0.003_923_77)))))));
-        norm * e.exp() * p / a.sqrt()
+        norm * e.exp() * crate::bessel::sqrt_x_i0e_large_f32(a) / a.sqrt()
     }
 }
 
