@@ -38,6 +38,8 @@ struct MaterialJson {
     lobes: Vec<&'static str>,
     bytes: usize,
     dtype: &'static str,
+    /// 1 for a grey table, 3 for RGB.
+    color_channels: u8,
 }
 
 #[derive(Serialize)]
@@ -115,6 +117,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
                 .collect(),
             bytes: m.table_bytes(),
             dtype: meta.array.dtype.name(),
+            color_channels: meta.color_channels,
         });
     }
     let out = InspectJson {
@@ -142,14 +145,15 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     );
     for m in &out.materials {
         println!(
-            "material {} ({} model, {} form, {} lobes: {}, {} bytes of {})",
+            "material {} ({} model, {} form, {} lobes: {}, {} bytes of {}, {})",
             m.name,
             m.model,
             m.representation,
             m.lobes.len(),
             m.lobes.join(" "),
             m.bytes,
-            m.dtype
+            m.dtype,
+            if m.color_channels == 1 { "grey" } else { "RGB" }
         );
         for (k, v) in &m.params {
             println!("  {k} = {v}");
