@@ -15,7 +15,7 @@ use fiberlut::{Lobe, Rgb};
 
 use super::manifest::Representation;
 use super::plan::Job;
-use super::tables::{param_combos, select_lobes, table_spec, NodeValues, Res, Table, TableError};
+use super::tables::{param_combos, table_spec, NodeValues, Res, Table, TableError};
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::LobeParams;
 
@@ -162,14 +162,7 @@ pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
             NodeValues::Dense(v)
         }
     };
-    let mut table = Table {
-        spec,
-        values,
-        dropped: Vec::new(),
-        folded: false,
-    };
-    select_lobes(&mut table, &job.lobes, res);
-    Ok(table)
+    Ok(Table::with_lobes(spec, values, &job.lobes, res))
 }
 
 #[cfg(test)]

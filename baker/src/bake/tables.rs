@@ -62,6 +62,23 @@ pub enum TableError {
 }
 
 impl Table {
+    /// A table of computed node values with the manifest's lobe selection applied.
+    pub fn with_lobes(
+        spec: TableSpec,
+        values: NodeValues,
+        lobes: &LobeSelection,
+        res: Res,
+    ) -> Table {
+        let mut table = Table {
+            spec,
+            values,
+            dropped: Vec::new(),
+            folded: false,
+        };
+        select_lobes(&mut table, lobes, res);
+        table
+    }
+
     /// Whether every stored value is grey (r = g = b in f32), so the builder stores one colour
     /// channel instead of three.
     pub fn is_grey(&self) -> bool {
@@ -195,14 +212,7 @@ pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
             )
         }
     };
-    let mut table = Table {
-        spec,
-        values,
-        dropped: Vec::new(),
-        folded: false,
-    };
-    select_lobes(&mut table, &job.lobes, res);
-    Ok(table)
+    Ok(Table::with_lobes(spec, values, &job.lobes, res))
 }
 
 /// Per-lobe albedo (mean of RGB) at every outer node (params…, θi) of a lobe-form table,

@@ -85,12 +85,7 @@ pub fn run(args: AlbedoArgs) -> anyhow::Result<()> {
         })
         .collect();
     if args.json {
-        if args.theta_i.is_some() {
-            println!("{}", serde_json::to_string(&docs[0])?);
-        } else {
-            println!("{}", serde_json::to_string(&docs)?);
-        }
-        return Ok(());
+        return print_json(&docs, args.theta_i.is_some());
     }
     println!(
         "directional albedo of {} (mean of RGB per lobe; total per channel)",
@@ -155,12 +150,7 @@ fn run_lut(path: &std::path::Path, args: &AlbedoArgs, thetas: &[f64]) -> anyhow:
         })
         .collect();
     if args.json {
-        if args.theta_i.is_some() {
-            println!("{}", serde_json::to_string(&docs[0])?);
-        } else {
-            println!("{}", serde_json::to_string(&docs)?);
-        }
-        return Ok(());
+        return print_json(&docs, args.theta_i.is_some());
     }
     println!(
         "directional albedo of table {} material {}",
@@ -176,6 +166,16 @@ fn run_lut(path: &std::path::Path, args: &AlbedoArgs, thetas: &[f64]) -> anyhow:
             "{:>8.1}{:>10.5}{:>10.5}{:>10.5}",
             d.theta_i, d.total[0], d.total[1], d.total[2]
         );
+    }
+    Ok(())
+}
+
+/// One JSON document for a single θi, an array of them for the table.
+fn print_json<T: Serialize>(docs: &[T], single: bool) -> anyhow::Result<()> {
+    if single {
+        println!("{}", serde_json::to_string(&docs[0])?);
+    } else {
+        println!("{}", serde_json::to_string(docs)?);
     }
     Ok(())
 }
