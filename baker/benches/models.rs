@@ -100,21 +100,12 @@ fn main() {
         );
     }
 
-    // A deon14 table at the default resolution, from the same parameters.
+    // deon14 tables from the same parameters: the lobe form at the default resolution (the
+    // runtime's goals) and both forms at 8 to 128 nodes per axis (run time against error;
+    // `fiberlut report` measures their errors).
     let text = "[[material]]\nname = \"bench\"\nmodel = \"deon14\"\nsigma_a = [0.2, 0.4, 0.8]\n";
     let manifest = fiberlut_bake::bake::manifest::Manifest::parse(text, "bench.toml").unwrap();
     let job = &fiberlut_bake::bake::plan::plan(&manifest, text, "bench.toml").unwrap()[0];
-    let d = fiberlut_bake::bake::plan::DEFAULT_LOBE_RESOLUTION;
-    let res = fiberlut_bake::bake::tables::Res {
-        theta_i: d.theta_i,
-        phi: d.phi,
-        theta_o: 0,
-    };
-    let table = fiberlut_bake::bake::tables::compute(job, res).unwrap();
-    let bytes = fiberlut_bake::bake::run::build_flut(&table, "").unwrap();
-    let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
-    let mat = &lut.materials()[0];
-    let q = fiberlut::Query::FULL;
     let p32: Vec<[f32; 3]> = pts
         .iter()
         .map(|a| [a.theta_i as f32, a.theta_o as f32, a.phi as f32])
@@ -129,28 +120,59 @@ fn main() {
         })
         .collect();
     let n = pts.len();
-    let (m, lo, hi) = time(n, |i| {
-        black_box(mat.eval(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
-    });
-    println!(
-        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
-        format!("lobe table eval ({} B)", mat.table_bytes()),
-        m,
-        lo,
-        hi
-    );
-    let (m, lo, hi) = time(n, |i| {
-        black_box(mat.pdf(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
-    });
-    println!(
-        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
-        "lobe table pdf", m, lo, hi
-    );
-    let (m, lo, hi) = time(n, |i| {
-        black_box(mat.sample(&q, black_box(p32[i][0]), us[i]));
-    });
-    println!(
-        "{:<34}{:>14.1}{:>12.1}{:>12.1}",
-        "lobe table sample", m, lo, hi
-    );
+    let q = fiberlut::Query::FULL;
+    use fiberlut_bake::bake::manifest::Representation;
+    let d = fiberlut_bake::bake::plan::DEFAULT_LOBE_RESOLUTION;
+    let mut tables = vec![(Representation::Lobe, d.theta_i, d.phi, true)];
+    tables.extend([8, 16, 32, 128].map(|k| (Representation::Lobe, k, k + 1, false)));
+    tables.extend([8, 16, 32, 64, 128].map(|k| (Representation::Dense, k, k + 1, false)));
+    for (repr, ti, phi, with_pdf) in tables {
+        let mut job = job.clone();
+        job.representation = repr;
+        let (name, theta_o) = match repr {
+            Representation::Lobe => (format!("lobe {ti}x{phi}"), 0),
+            Representation::Dense => (format!("dense {ti}x{ti}x{phi}"), ti),
+        };
+        let res = fiberlut_bake::bake::tables::Res {
+            theta_i: ti,
+            phi,
+            theta_o,
+        };
+        let table = fiberlut_bake::bake::tables::compute(&job, res).unwrap();
+        let bytes = fiberlut_bake::bake::run::build_flut(&table, "").unwrap();
+        let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
+        let mat = &lut.materials()[0];
+        let (m, lo, hi) = time(n, |i| {
+            black_box(mat.eval(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
+        });
+        println!(
+            "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+            format!("{name} eval ({} B)", mat.table_bytes()),
+            m,
+            lo,
+            hi
+        );
+        if with_pdf {
+            let (m, lo, hi) = time(n, |i| {
+                black_box(mat.pdf(&q, black_box(p32[i][0]), p32[i][1], p32[i][2]));
+            });
+            println!(
+                "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+                format!("{name} pdf"),
+                m,
+                lo,
+                hi
+            );
+        }
+        let (m, lo, hi) = time(n, |i| {
+            black_box(mat.sample(&q, black_box(p32[i][0]), us[i]));
+        });
+        println!(
+            "{:<34}{:>14.1}{:>12.1}{:>12.1}",
+            format!("{name} sample"),
+            m,
+            lo,
+            hi
+        );
+    }
 }

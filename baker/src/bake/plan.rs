@@ -107,7 +107,7 @@ fn ser_lobes<S: serde::Serializer>(l: &LobeSelection, ser: S) -> Result<S::Ok, S
         LobeSelection::List(v) => ser.collect_seq(v.iter().map(|l| l.name())),
     }
 }
-fn ser_params<S: serde::Serializer>(p: &FiberParams, ser: S) -> Result<S::Ok, S::Error> {
+pub fn ser_params<S: serde::Serializer>(p: &FiberParams, ser: S) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeStruct;
     let mut s = ser.serialize_struct("params", 6)?;
     s.serialize_field("eta", &p.eta)?;

@@ -10,6 +10,7 @@ pub mod inspect;
 pub mod lut;
 pub mod mc;
 pub mod params;
+pub mod report;
 pub mod sample;
 
 /// fiberlut: precomputed fiber scattering tables.
@@ -34,6 +35,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// The Monte Carlo ground truth at one θi
     Mc(mc::McArgs),
+    /// Accuracy and performance report with plots
+    Report(report::ReportArgs),
 }
 
 /// Run one parsed command line.
@@ -45,5 +48,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Albedo(a) => albedo::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Mc(args) => mc::run(args),
+        Command::Report(a) => report::run(a),
     }
 }

@@ -1,0 +1,169 @@
+//! The models a report compares with the Monte Carlo, and the separable lobe with a fitted
+//! width that makes the comparison fair to the separable models.
+
+use fiberlut::longitudinal::{fit_moments, mc as m_c};
+use fiberlut::{Angles, FiberParams, Lobe};
+
+use super::histcmp::{relative_l2, BinValues, McError, GL3};
+use crate::mc::McResult;
+use crate::model::chiang16::longitudinal_variances;
+use crate::model::registry::{build, ModelKind, ModelOptions};
+use crate::model::{FiberModel, ModelError};
+
+/// The separable baselines, in report order.
+pub const SEPARABLE: [ModelKind; 3] = [
+    ModelKind::Chiang16,
+    ModelKind::Deon11,
+    ModelKind::Marschner03,
+];
+
+/// The roughness mapping the report uses from the Beckmann β of the Monte Carlo and deon14
+/// to the pbrt-v4 user roughness of the separable models: β_m such that their R-lobe
+/// variance v_R(β_m) (pbrt-v4's map, shared by all three) equals the seed's R variance
+/// v_R(φ) = 2β² cos²(φ/2) averaged uniformly over φ, which is β²; and β_n = β_m.
+///
+/// v_R(β_m) is increasing; it is inverted by bisection on (0, 1]. β² beyond v_R(1) maps to
+/// β_m = 1, the models' upper limit (a deliberate clamp: wider lobes are not representable).
+pub fn separable_beta_m(beta: f64) -> f64 {
+    let target = beta * beta;
+    let (mut lo, mut hi) = (1e-6f64, 1.0f64);
+    if longitudinal_variances(hi)[0] <= target {
+        return hi;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if longitudinal_variances(mid)[0] < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// `base` with the separable models' roughness set from its β by [`separable_beta_m`].
+pub fn separable_params(base: &FiberParams) -> FiberParams {
+    let bm = separable_beta_m(base.beta);
+    FiberParams {
+        beta_m: bm,
+        beta_n: bm,
+        ..*base
+    }
+}
+
+/// Build `kind` at the Monte Carlo's material `base` (Beckmann β), mapping the roughness for
+/// the separable models.
+pub fn model_at(kind: ModelKind, base: &FiberParams) -> Result<Box<dyn FiberModel>, ModelError> {
+    let p = if kind == ModelKind::Deon14 {
+        *base
+    } else {
+        separable_params(base)
+    };
+    build(kind, &p, ModelOptions::default())
+}
+
+/// Mean-of-RGB S per lobe of a model, the closure [`super::histcmp::bin_average`] takes.
+pub fn model_values(m: &dyn FiberModel) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + '_ {
+    move |a| {
+        let s = m.eval(a);
+        core::array::from_fn(|p| s.lobes[p].value.mean())
+    }
+}
+
+/// Per φ bin, the marginal N_j and the moment-fitted cone of one lobe's bin averages
+/// ([`super::histcmp::bin_moments`]); (0, 0) for an empty bin.
+fn phi_marginals(mc: &McResult, values: &[f64]) -> Vec<(f64, f64)> {
+    super::histcmp::bin_moments(mc, values)
+        .into_iter()
+        .map(|m| m.map_or((0.0, 0.0), |(n, m1, m2)| (n, fit_moments(m1, m2).theta_c)))
+        .collect()
+}
+
+/// Bin averages of the separable lobe N_j · M_c(θo; θc_j, v) on `mc`'s grid.
+fn separable_bins(mc: &McResult, marg: &[(f64, f64)], v: f64) -> Vec<f64> {
+    let (kk, ll) = (mc.config.bins_theta_o, mc.config.bins_phi);
+    let mut out = vec![0.0; kk * ll];
+    for k in 0..kk {
+        let (sa, sb) = mc.sin_edges(k);
+        for (j, &(n, cone)) in marg.iter().enumerate() {
+            if n <= 0.0 {
+                continue;
+            }
+            let mut avg = 0.0;
+            for (x, w) in GL3 {
+                let s: f64 = 0.5 * (sa + sb) + 0.5 * (sb - sa) * x;
+                avg += 0.5 * w * m_c(s.asin(), cone, v);
+            }
+            out[k * ll + j] = n * avg;
+        }
+    }
+    out
+}
+
+/// A separable lobe whose width was fitted to the Monte Carlo.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct FittedWidth {
+    /// The fitted variance v (radians²), one value for every φ.
+    pub v: f64,
+    pub error: McError,
+}
+
+/// Keep a lobe's azimuthal marginal N(φ) and cone (from `values`, the bin averages of a
+/// separable model's lobe, or the Monte Carlo's own histogram for the best separable lobe
+/// there is) and replace its longitudinal width by the single v that minimizes ε against the
+/// Monte Carlo (`s`, `var`): golden-section search on ln v ∈ [ln 1e-6, ln 4], 60 steps.
+pub fn fit_width(mc: &McResult, values: &[f64], s: &[f64], var: &[f64]) -> FittedWidth {
+    let marg = phi_marginals(mc, values);
+    let omega = mc.bin_solid_angle();
+    let err = |lnv: f64| relative_l2(&separable_bins(mc, &marg, lnv.exp()), s, var, omega);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (1e-6f64.ln(), 4f64.ln());
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (err(c).relative_l2, err(d).relative_l2);
+    for _ in 0..60 {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = err(c).relative_l2;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = err(d).relative_l2;
+        }
+    }
+    let lnv = 0.5 * (a + b);
+    FittedWidth {
+        v: lnv.exp(),
+        error: err(lnv),
+    }
+}
+
+/// ε of one lobe of `values` against the Monte Carlo.
+pub fn lobe_error(mc: &McResult, values: &BinValues, lobe: Option<Lobe>) -> McError {
+    let (s, var) = super::histcmp::mc_values(mc, lobe);
+    relative_l2(
+        &super::histcmp::select(values, lobe),
+        &s,
+        &var,
+        mc.bin_solid_angle(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beta_m_mapping_inverts_the_variance_map() {
+        for beta in [0.03, 0.1, 0.2, 0.35] {
+            let bm = separable_beta_m(beta);
+            let v = longitudinal_variances(bm)[0];
+            assert!((v / (beta * beta) - 1.0).abs() < 1e-9, "{beta} {bm} {v}");
+        }
+    }
+}
