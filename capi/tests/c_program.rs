@@ -480,3 +480,36 @@ int main() {
     let out = run(&mut Command::new(&exe));
     assert!(String::from_utf8_lossy(&out.stdout).contains("too short"));
 }
+
+#[test]
+fn documented_example_is_the_tested_one_and_runs() {
+    let src = crate_dir().join("tests/c/example.c");
+    let code = std::fs::read_to_string(&src).unwrap();
+    let doc = std::fs::read_to_string(crate_dir().join("../docs/capi.md")).unwrap();
+    let block = doc
+        .split_once("```c\n")
+        .and_then(|(_, rest)| rest.split_once("```"))
+        .map(|(b, _)| b)
+        .expect("docs/capi.md has a ```c block");
+    assert_eq!(
+        block, code,
+        "docs/capi.md's example differs from tests/c/example.c"
+    );
+    let exe = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fiberlut_c_example");
+    run(Command::new("cc")
+        .args(C_FLAGS)
+        .arg("-I")
+        .arg(crate_dir().join("include"))
+        .arg(&src)
+        .arg(library("a"))
+        .args(STATIC_LINK_LIBS)
+        .arg("-o")
+        .arg(&exe));
+    let out = run(Command::new(&exe).arg(crate_dir().join("../luts/default/dark_brown.flut")));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(lines[0].starts_with("dark_brown: S = "), "{text}");
+    assert!(lines[1].starts_with("sample: theta_o "), "{text}");
+    assert!(lines[2].starts_with("world: S = "), "{text}");
+}
