@@ -2,6 +2,7 @@
 //! against φ, error tables against the source and the Monte Carlo, furnace and lost energy.
 
 use fiberlut::{Angles, FiberParams, Lobe, Material, Query};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::compare::{lobe_error, model_at, model_values};
@@ -338,22 +339,27 @@ pub fn section(
         .map(|&k| model_at(k, &white))
         .collect::<Result<_, _>>()
         .map_err(model_err)?;
-    let mut furnace = Vec::new();
-    for &t in &cfg.theta_i_deg {
-        let mc = run_mc(t, white, cfg.paths / 4).map_err(mc_err)?;
-        furnace.push(FurnaceRow {
-            theta_i_deg: t,
-            models: white_models
-                .iter()
-                .map(|m| {
-                    let a = m.albedo(t.to_radians());
-                    (m.name().to_string(), a.iter().map(|l| l.mean()).sum())
-                })
-                .collect(),
-            mc_albedo: mc.total_albedo().iter().sum::<f64>() / 3.0,
-            mc_lost: mc.lost.iter().sum::<f64>() / 3.0,
-        });
-    }
+    // The models' albedo quadratures take seconds each: the θi rows run in parallel (collected
+    // in order, so the numbers do not depend on the thread count).
+    let furnace = cfg
+        .theta_i_deg
+        .par_iter()
+        .map(|&t| {
+            let mc = run_mc(t, white, cfg.paths / 4).map_err(mc_err)?;
+            Ok(FurnaceRow {
+                theta_i_deg: t,
+                models: white_models
+                    .iter()
+                    .map(|m| {
+                        let a = m.albedo(t.to_radians());
+                        (m.name().to_string(), a.iter().map(|l| l.mean()).sum())
+                    })
+                    .collect(),
+                mc_albedo: mc.total_albedo().iter().sum::<f64>() / 3.0,
+                mc_lost: mc.lost.iter().sum::<f64>() / 3.0,
+            })
+        })
+        .collect::<Result<Vec<_>, SectionError>>()?;
 
     Ok(MaterialSection {
         name,

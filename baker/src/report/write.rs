@@ -335,7 +335,18 @@ pub fn write_report(r: &Report, out: &Path, docs: Option<&Path>) -> Result<(), R
     let json = serde_json::to_string_pretty(r).expect("the report serializes");
     write(&out.join("report.json"), json.as_bytes())?;
     if let Some(dir) = docs {
-        write_docs(&d, out, dir, &r.command)?;
+        // The docs show every table but the figures of two materials only (the first, and
+        // the first Monte Carlo one) to keep the repository small; the report has them all.
+        let mut featured: Vec<&str> = r
+            .materials
+            .iter()
+            .take(1)
+            .map(|m| m.name.as_str())
+            .collect();
+        if let Some(m) = r.materials.iter().find(|m| m.source == "mc") {
+            featured.push(&m.name);
+        }
+        write_docs(&d, out, dir, &r.command, &featured)?;
     }
     Ok(())
 }
@@ -476,7 +487,21 @@ fn at_theta_blocks(
 
 /// docs/accuracy.md and docs/performance.md: the same blocks, headed by the command that
 /// regenerates them; the figures they show are copied to `DIR/img/report/`.
-fn write_docs(d: &Doc, out: &Path, dir: &Path, command: &str) -> Result<(), ReportError> {
+fn write_docs(
+    d: &Doc,
+    out: &Path,
+    dir: &Path,
+    command: &str,
+    featured: &[&str],
+) -> Result<(), ReportError> {
+    let shown = |src: &str| {
+        !(src.starts_with("heat_") || src.starts_with("widths_"))
+            || featured.iter().any(|m| {
+                src.strip_suffix(".png")
+                    .and_then(|x| x.rsplit_once('_'))
+                    .is_some_and(|(a, _)| a.ends_with(&format!("_{m}")))
+            })
+    };
     let img = dir.join("img").join("report");
     std::fs::create_dir_all(&img).map_err(|source| ReportError::Write {
         path: img.display().to_string(),
@@ -503,6 +528,7 @@ fn write_docs(d: &Doc, out: &Path, dir: &Path, command: &str) -> Result<(), Repo
                 continue;
             }
             match b {
+                Block::Image { src, .. } if !shown(src) => {}
                 Block::Image { src, alt } => {
                     let from = out.join(src);
                     let bytes = std::fs::read(&from).map_err(|source| ReportError::Read {
