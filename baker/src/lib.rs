@@ -12,3 +12,4 @@ pub mod io;
 pub mod mc;
 pub mod model;
 pub mod physics;
+pub mod render;
