@@ -71,6 +71,45 @@ fn main() -> anyhow::Result<()> {
             );
         }
     }
+    // Per panel: mean linear radiance over the image, and the mean absolute difference from
+    // the analytic deon14 panel relative to that panel's mean (same pixels, same random
+    // numbers, so this is the models' difference plus the noise their weights differ by).
+    for v in &views {
+        let mean = |px: &[[f32; 3]]| {
+            let mut m = [0.0f64; 3];
+            for p in px {
+                for c in 0..3 {
+                    m[c] += p[c] as f64 / px.len() as f64;
+                }
+            }
+            m
+        };
+        let reference = v.panels.iter().find(|p| p.name == "deon14");
+        for p in &v.panels {
+            let m = mean(&p.image.pixels);
+            let rel = reference.map(|r| {
+                let rm = mean(&r.image.pixels);
+                let d: f64 = p
+                    .image
+                    .pixels
+                    .iter()
+                    .zip(&r.image.pixels)
+                    .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs() as f64).sum::<f64>())
+                    .sum::<f64>()
+                    / p.image.pixels.len() as f64;
+                d / (rm[0] + rm[1] + rm[2])
+            });
+            println!(
+                "{:5} {:12} mean RGB {:.4} {:.4} {:.4}  mean |diff| vs deon14 {:.3}",
+                v.name,
+                p.name,
+                m[0],
+                m[1],
+                m[2],
+                rel.unwrap_or(0.0)
+            );
+        }
+    }
     let files = write_views(&views, &a.out).context("writing the PNGs")?;
     println!(
         "{}x{}, {} spp, {} env samples, {} bounces: rendered in {:.1} s on {} threads; wrote {} files to {}",

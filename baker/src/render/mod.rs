@@ -336,14 +336,16 @@ pub fn sky() -> Sky {
 /// The two views' lights: `front` has the point light above and to the right of the camera;
 /// `back` has it behind the lock, facing the camera (the TT glow).
 pub fn lighting(view: &str) -> Lighting {
-    let position = match view {
-        "front" => Vec3A::new(1.3, 1.4, 4.4),
-        _ => Vec3A::new(0.35, 0.35, -3.6),
+    // The back light is dimmer: the TT glow it produces would otherwise clip to white at
+    // the shared exposure and hide its colour.
+    let (position, intensity) = match view {
+        "front" => (Vec3A::new(1.3, 1.4, 4.4), 60.0),
+        _ => (Vec3A::new(0.35, 0.35, -3.6), 25.0),
     };
     Lighting {
         point: PointLight {
             position,
-            intensity: Vec3A::splat(60.0),
+            intensity: Vec3A::splat(intensity),
         },
         sky: sky(),
     }
