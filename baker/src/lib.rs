@@ -12,4 +12,5 @@ pub mod io;
 pub mod mc;
 pub mod model;
 pub mod physics;
+pub mod render;
 pub mod report;
