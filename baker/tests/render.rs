@@ -387,10 +387,7 @@ fn chiang16_roughness_matches_deon14_r_widths() {
         let v0 = longitudinal_variances(bm)[0];
         let s = logistic_scale(bn);
         let pi2 = core::f64::consts::PI.powi(2);
-        assert!(
-            (v0 / (2.0 * beta * beta) - 1.0).abs() < 1e-9,
-            "{beta}: {v0}"
-        );
+        assert!((v0 / (beta * beta) - 1.0).abs() < 1e-9, "{beta}: {v0}");
         assert!((pi2 * s * s / 3.0 / (2.0 * beta * beta) - 1.0).abs() < 1e-9);
     }
 }

@@ -81,11 +81,12 @@ fn writes_every_output_and_every_figure_decodes() {
     }
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     let imgs = images_of(&html);
-    // Claim, 2 Pareto plots, 2 materials × 2 θi heat rows, 2 materials × 1 width figure.
-    assert_eq!(imgs.len(), 9, "{imgs:?}");
+    // Claim, 2 renders, 2 Pareto plots, 2 materials × 2 θi heat rows, 2 materials × 1 width
+    // figure.
+    assert_eq!(imgs.len(), 11, "{imgs:?}");
     for i in &imgs {
         let (w, h, colours) = png_size(&dir.join(i));
-        assert!(w >= 300 && h >= 200, "{i}: {w}x{h}");
+        assert!(w >= 190 && h >= 140, "{i}: {w}x{h}");
         // Not a blank canvas: a drawn figure has many distinct colours.
         assert!(colours > 20, "{i}: only {colours} colours");
     }

@@ -11,6 +11,7 @@ pub mod deon11;
 pub mod deon14;
 pub mod marschner03;
 pub mod registry;
+pub mod roughness;
 
 use fiberlut::{Angles, FiberParams, InvalidInput, Lobe, Rgb};
 

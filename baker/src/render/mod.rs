@@ -39,7 +39,6 @@ use crate::bake::manifest::Manifest;
 use crate::bake::plan::{plan, ResolutionChoice};
 use crate::bake::run::build_flut;
 use crate::bake::tables::{compute, Res};
-use crate::model::chiang16::{logistic_scale, longitudinal_variances};
 use crate::model::registry::{build, ModelKind, ModelOptions};
 use crate::model::ModelError;
 
@@ -182,38 +181,10 @@ impl View {
     }
 }
 
-/// chiang16's (β_m, β_n) for a Beckmann β, as used by the `chiang16` panel:
-///
-/// * β_m solves v₀(β_m) = 2β²: chiang16's R variance (pbrt-v4's map,
-///   [`longitudinal_variances`]) equals deon14's R variance at backscatter,
-///   v_R = 2β² cos²(φ/2) at φ = 0 (docs/models.md, "R: the published lobe");
-/// * β_n solves π² s(β_n)²/3 = 2β²: the variance of chiang16's logistic of scale s
-///   ([`logistic_scale`]) equals that of deon14's R azimuthal kernel, a wrapped Gaussian of
-///   width √2 β (the same logistic-to-Gaussian variance match deon11 uses).
-///
-/// Both maps increase monotonically on [0, 1], so each is solved by bisection (60 halvings:
-/// to f64 resolution); a β beyond the range gives 1.
+/// chiang16's (β_m, β_n) for a Beckmann β: the project's one mapping,
+/// [`crate::model::roughness::pbrt_from_beckmann`].
 pub fn chiang16_roughness(beta: f64) -> (f64, f64) {
-    let solve = |f: &dyn Fn(f64) -> f64, target: f64| {
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        if f(hi) <= target {
-            return hi;
-        }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) < target {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    };
-    let target = 2.0 * beta * beta;
-    let beta_m = solve(&|b| longitudinal_variances(b)[0], target);
-    let pi2 = core::f64::consts::PI * core::f64::consts::PI;
-    let beta_n = solve(&|b| pi2 * logistic_scale(b).powi(2) / 3.0, target);
-    (beta_m, beta_n)
+    crate::model::roughness::pbrt_from_beckmann(beta)
 }
 
 /// A `.flut` file read into an aligned buffer.

@@ -6,7 +6,6 @@ use fiberlut::{Angles, FiberParams, Lobe};
 
 use super::histcmp::{relative_l2, BinValues, McError, GL3};
 use crate::mc::McResult;
-use crate::model::chiang16::longitudinal_variances;
 use crate::model::registry::{build, ModelKind, ModelOptions};
 use crate::model::{FiberModel, ModelError};
 
@@ -17,39 +16,7 @@ pub const SEPARABLE: [ModelKind; 3] = [
     ModelKind::Marschner03,
 ];
 
-/// The roughness mapping the report uses from the Beckmann β of the Monte Carlo and deon14
-/// to the pbrt-v4 user roughness of the separable models: β_m such that their R-lobe
-/// variance v_R(β_m) (pbrt-v4's map, shared by all three) equals the seed's R variance
-/// v_R(φ) = 2β² cos²(φ/2) averaged uniformly over φ, which is β²; and β_n = β_m.
-///
-/// v_R(β_m) is increasing; it is inverted by bisection on (0, 1]. β² beyond v_R(1) maps to
-/// β_m = 1, the models' upper limit (a deliberate clamp: wider lobes are not representable).
-pub fn separable_beta_m(beta: f64) -> f64 {
-    let target = beta * beta;
-    let (mut lo, mut hi) = (1e-6f64, 1.0f64);
-    if longitudinal_variances(hi)[0] <= target {
-        return hi;
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if longitudinal_variances(mid)[0] < target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
-/// `base` with the separable models' roughness set from its β by [`separable_beta_m`].
-pub fn separable_params(base: &FiberParams) -> FiberParams {
-    let bm = separable_beta_m(base.beta);
-    FiberParams {
-        beta_m: bm,
-        beta_n: bm,
-        ..*base
-    }
-}
+pub use crate::model::roughness::separable_params;
 
 /// Build `kind` at the Monte Carlo's material `base` (Beckmann β), mapping the roughness for
 /// the separable models.
@@ -152,18 +119,4 @@ pub fn lobe_error(mc: &McResult, values: &BinValues, lobe: Option<Lobe>) -> McEr
         &var,
         mc.bin_solid_angle(),
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn beta_m_mapping_inverts_the_variance_map() {
-        for beta in [0.03, 0.1, 0.2, 0.35] {
-            let bm = separable_beta_m(beta);
-            let v = longitudinal_variances(bm)[0];
-            assert!((v / (beta * beta) - 1.0).abs() < 1e-9, "{beta} {bm} {v}");
-        }
-    }
 }

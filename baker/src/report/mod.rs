@@ -65,6 +65,22 @@ pub struct Report {
     pub claim: Vec<claim::ClaimRow>,
     pub claim_grid: claim::ClaimGrid,
     pub pareto: Option<pareto::Pareto>,
+    /// The rendered comparison (`crate::render`), when the scene has a Monte Carlo material.
+    pub renders: Option<Renders>,
+}
+
+/// What the rendered comparison drew (the images are `render_front.png`, `render_back.png`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Renders {
+    /// The Monte Carlo material whose fitted table is the fourth panel.
+    pub mc_material: String,
+    pub width: u32,
+    pub height: u32,
+    pub samples_per_pixel: u32,
+    /// Per view (`front`, `back`): per panel (name, label, seconds).
+    pub views: Vec<(String, Vec<(String, String, f64)>)>,
+    /// Files written, relative to the report folder.
+    pub files: Vec<String>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -154,6 +170,8 @@ pub enum ReportError {
     Pareto(#[from] pareto::ParetoError),
     #[error(transparent)]
     Plot(#[from] plot::PlotError),
+    #[error("rendered comparison: {0}")]
+    Render(#[from] crate::render::RenderError),
     #[error("writing {path}: {source}")]
     Write {
         path: String,
@@ -223,6 +241,14 @@ pub fn measure(manifest_path: &Path, opts: &ReportOptions) -> Result<Report, Rep
         Some(j) => Some(pareto::run(j, &settings.pareto, &|| {})?),
         None => None,
     };
+    let mc_job = jobs.iter().find(|j| matches!(j.source, Source::Mc));
+    let renders = match mc_job {
+        Some(j) => {
+            say("rendered comparison");
+            Some(render(j, &tables_dir, opts)?)
+        }
+        None => None,
+    };
     Ok(Report {
         generator: format!("fiberlut-bake {}", env!("CARGO_PKG_VERSION")),
         command: opts.command.clone(),
@@ -235,6 +261,58 @@ pub fn measure(manifest_path: &Path, opts: &ReportOptions) -> Result<Report, Rep
         claim,
         claim_grid: grid,
         pareto,
+        renders,
     })
     .inspect(|_| say("measured"))
+}
+
+/// The four-panel front- and back-lit renders (`crate::render`) with the scene's Monte Carlo
+/// material `job` as the MC-fitted panel, written into the report folder.
+fn render(
+    job: &crate::bake::plan::Job,
+    tables_dir: &Path,
+    opts: &ReportOptions,
+) -> Result<Renders, ReportError> {
+    use crate::render::{render_views, write_views, RenderConfig};
+    let mc_table = tables_dir.join(format!("{}.flut", job.name));
+    let cfg = match opts.effort {
+        Effort::Full => RenderConfig {
+            width: 320,
+            height: 240,
+            samples_per_pixel: 8,
+            mc_table,
+            ..RenderConfig::default()
+        },
+        Effort::Quick => RenderConfig {
+            width: 96,
+            height: 72,
+            samples_per_pixel: 2,
+            mc_table,
+            ..RenderConfig::default()
+        },
+    };
+    let views = render_views(&cfg)?;
+    let written = write_views(&views, &opts.out)?;
+    Ok(Renders {
+        mc_material: job.name.clone(),
+        width: cfg.width,
+        height: cfg.height,
+        samples_per_pixel: cfg.samples_per_pixel,
+        views: views
+            .iter()
+            .map(|v| {
+                (
+                    v.name.to_string(),
+                    v.panels
+                        .iter()
+                        .map(|p| (p.name.to_string(), p.label.clone(), p.seconds))
+                        .collect(),
+                )
+            })
+            .collect(),
+        files: written
+            .iter()
+            .filter_map(|p| p.file_name().map(|f| f.to_string_lossy().to_string()))
+            .collect(),
+    })
 }

@@ -240,6 +240,36 @@ pub fn write_report(r: &Report, out: &Path, docs: Option<&Path>) -> Result<(), R
         ));
     }
 
+    // Rendered comparison.
+    if let Some(rr) = &r.renders {
+        d.h(2, "Rendered comparison");
+        let labels: Vec<String> = rr
+            .views
+            .first()
+            .map(|v| v.1.iter().map(|p| p.1.clone()).collect())
+            .unwrap_or_default();
+        d.p(format!(
+            "A lock of fibers lit by one point light and a sky (docs/render.md), {}×{} pixels, {} \
+             samples per pixel, the same estimator and random numbers in every panel; the \
+             material is the Monte Carlo material `{}`. Panels, left to right and top to \
+             bottom: {}.",
+            rr.width,
+            rr.height,
+            rr.samples_per_pixel,
+            rr.mc_material,
+            labels.join("; ")
+        ));
+        for (view, panels) in &rr.views {
+            let f = format!("render_{view}.png");
+            d.img(&f, format!("{view}-lit"));
+            let secs: Vec<String> = panels
+                .iter()
+                .map(|p| format!("{} {:.1} s", p.0, p.2))
+                .collect();
+            d.p(format!("{view}-lit; render times: {}.", secs.join(", ")));
+        }
+    }
+
     // Materials.
     d.h(2, "Materials");
     d.p(
