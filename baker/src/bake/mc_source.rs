@@ -11,12 +11,13 @@
 //! statistical noise of each node is reported by the simulation (docs/mc.md).
 
 use fiberlut::longitudinal::fit_moments;
-use fiberlut::{Lobe, Rgb};
+use fiberlut::Rgb;
 
 use super::manifest::Representation;
+use super::parts::McSums;
 use super::plan::Job;
-use super::tables::{param_combos, table_spec, NodeValues, Res, Table, TableError};
-use crate::mc::{simulate, McConfig, McResult};
+use super::tables::{NodeValues, Res};
+use crate::mc::{hist_values, phi_bins, McConfig, PhiBin};
 use crate::model::LobeParams;
 
 /// Largest |θi| simulated, radians (89.5°). A beam exactly along the axis meets the fiber at
@@ -37,31 +38,27 @@ fn node_bins(j: usize, n_nodes: usize) -> impl Iterator<Item = usize> {
         .map(|b| b as usize)
 }
 
-fn run(
-    job: &Job,
-    combo: &[usize],
-    theta_i: f64,
-    bins_sin: usize,
-    bins_phi: usize,
-) -> Result<McResult, TableError> {
+/// The simulation of row (`combo`, θi) at resolution `res`: lobe form, [`LOBE_BINS_SIN`] ×
+/// 2(n_φ − 1) bins; dense form, 2(n_θo − 1) × 2(n_φ − 1) bins.
+pub fn row_config(job: &Job, combo: &[usize], theta_i: f64, res: Res) -> McConfig {
     let mut cfg = McConfig::new(
         theta_i.clamp(-THETA_I_MAX, THETA_I_MAX),
         job.params_at(combo),
         job.paths,
     );
     cfg.seed = job.seed;
+    let bins_sin = match job.representation {
+        Representation::Lobe => LOBE_BINS_SIN,
+        Representation::Dense => 2 * (res.theta_o - 1),
+    };
     cfg.bins_theta_o = bins_sin;
-    cfg.bins_phi = bins_phi;
-    simulate(&cfg, &|_| {}).map_err(|e| TableError::Source {
-        material: job.name.clone(),
-        message: e.to_string(),
-    })
+    cfg.bins_phi = 2 * (res.phi - 1);
+    cfg
 }
 
 /// Lobe-form node values of one lobe from one run: N per unit φ (over the full circle) and the
 /// moment-fitted cone and variance per φ node.
-fn lobe_nodes(r: &McResult, lobe: Lobe, n_phi: usize, theta_i: f64) -> Vec<LobeParams> {
-    let bins = &r.phi[lobe.index()];
+fn lobe_nodes(bins: &[PhiBin], n_phi: usize, theta_i: f64) -> Vec<LobeParams> {
     let mut out: Vec<Option<LobeParams>> = (0..n_phi)
         .map(|j| {
             let (mut w, mut wrgb, mut s1, mut s2, mut width) = (0.0, [0.0; 3], 0.0, 0.0, 0.0);
@@ -115,54 +112,53 @@ fn lobe_nodes(r: &McResult, lobe: Lobe, n_phi: usize, theta_i: f64) -> Vec<LobeP
     filled
 }
 
-/// Compute a Monte Carlo material's node values.
-pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
-    let spec = table_spec(job, res);
-    let combos = param_combos(job);
-    let thetas: Vec<f64> = (0..res.theta_i).map(|i| spec.theta_i.node(i)).collect();
-    let values = match job.representation {
-        Representation::Lobe => {
-            let mut v = Vec::with_capacity(combos.len() * res.theta_i * res.phi);
-            for c in &combos {
-                for &ti in &thetas {
-                    let r = run(job, c, ti, LOBE_BINS_SIN, 2 * (res.phi - 1))?;
-                    let per: [Vec<LobeParams>; 4] =
-                        core::array::from_fn(|l| lobe_nodes(&r, Lobe::ALL[l], res.phi, ti));
-                    for j in 0..res.phi {
-                        v.push(core::array::from_fn(|l| per[l][j]));
-                    }
-                }
-            }
-            NodeValues::Lobe(v)
+/// The node values of one row from the sums of all its batches, reduced in batch order
+/// (`paths` paths): lobe form, per φ node every lobe's N and moment-fitted (θcone, v); dense
+/// form, per (θo, φ) node the mean of the four histogram half-bins around it.
+pub fn row_values(
+    representation: Representation,
+    sums: &McSums,
+    theta_i: f64,
+    res: Res,
+    paths: u64,
+) -> NodeValues {
+    let nf = paths as f64;
+    match sums {
+        McSums::Lobe { phi_w, phi_m } => {
+            debug_assert_eq!(representation, Representation::Lobe);
+            let bins = phi_bins(phi_w, phi_m, 2 * (res.phi - 1), nf);
+            let per: [Vec<LobeParams>; 4] =
+                core::array::from_fn(|l| lobe_nodes(&bins[l], res.phi, theta_i));
+            NodeValues::Lobe(
+                (0..res.phi)
+                    .map(|j| core::array::from_fn(|l| per[l][j]))
+                    .collect(),
+            )
         }
-        Representation::Dense => {
-            let mut v = Vec::with_capacity(combos.len() * res.theta_i * res.theta_o * res.phi);
+        McSums::Dense { hist } => {
+            debug_assert_eq!(representation, Representation::Dense);
             let (bs, bp) = (2 * (res.theta_o - 1), 2 * (res.phi - 1));
-            for c in &combos {
-                for &ti in &thetas {
-                    let r = run(job, c, ti, bs, bp)?;
-                    for k in 0..res.theta_o {
-                        for j in 0..res.phi {
-                            // Average of the histogram bins centred on node (k, j), by area.
-                            let mut acc = [Rgb::zero(); 4];
-                            let mut n = 0.0;
-                            for kb in node_bins(k, res.theta_o) {
-                                for jb in node_bins(j, res.phi) {
-                                    n += 1.0;
-                                    for (l, a) in acc.iter_mut().enumerate() {
-                                        *a += Rgb(r.hist[l][kb * bp + jb]);
-                                    }
-                                }
+            let s = hist_values(hist, bs, bp, nf);
+            let mut v = Vec::with_capacity(res.theta_o * res.phi);
+            for k in 0..res.theta_o {
+                for j in 0..res.phi {
+                    // Average of the histogram bins centred on node (k, j), by area.
+                    let mut acc = [Rgb::zero(); 4];
+                    let mut n = 0.0;
+                    for kb in node_bins(k, res.theta_o) {
+                        for jb in node_bins(j, res.phi) {
+                            n += 1.0;
+                            for (l, a) in acc.iter_mut().enumerate() {
+                                *a += Rgb(s[l][kb * bp + jb]);
                             }
-                            v.push(acc.map(|a| a * (1.0 / n)));
                         }
                     }
+                    v.push(acc.map(|a| a * (1.0 / n)));
                 }
             }
             NodeValues::Dense(v)
         }
-    };
-    Ok(Table::with_lobes(spec, values, &job.lobes, res))
+    }
 }
 
 #[cfg(test)]

@@ -11,8 +11,10 @@ use serde::Serialize;
 
 use super::cache::{hash_hex, Cache, Entry, OutputRecord};
 use super::manifest::{Format, Manifest, ManifestError, Representation, Source};
+use super::parts::{self, Part};
 use super::plan::{plan, Job, ResolutionChoice};
-use super::tables::{compute, Res, Table, TableError};
+use super::tables::{table_spec, NodeValues, Res, Table, TableError};
+use super::units::{fixed_res, job_units, ladder_res, UnitKind};
 use super::verify::{held_out_error, HeldOut};
 use crate::io::atomic::{remove_stale_temps, write_atomic};
 
@@ -95,11 +97,14 @@ pub enum BakeError {
     Build { material: String, message: String },
     #[error("format {0:?} needs the baker built with the `bincode` feature")]
     FormatUnavailable(Format),
+    /// A sharded bake's own errors (bad shard index, …).
+    #[error("{0}")]
+    Shard(String),
 }
 
 /// The hash of everything a material's output depends on: the baker version, the resolved
 /// job (source, parameters at every axis, resolution, lobes, paths, seed) and the formats.
-fn input_hash(job: &Job, formats: &[Format]) -> String {
+pub(crate) fn input_hash(job: &Job, formats: &[Format]) -> String {
     let mut h = blake3::Hasher::new();
     h.update(BAKER.as_bytes());
     h.update(&fiberlut::format::FORMAT_VERSION.to_le_bytes());
@@ -113,95 +118,210 @@ fn input_hash(job: &Job, formats: &[Format]) -> String {
 }
 
 /// The same hash without the material's name, to find identical materials.
-fn content_hash(job: &Job) -> String {
+pub(crate) fn content_hash(job: &Job) -> String {
     let mut j = job.clone();
     j.name.clear();
     input_hash(&j, &[])
 }
 
-/// Bake a manifest file.
-pub fn bake(manifest_path: &Path, opts: &BakeOptions) -> Result<BakeReport, BakeError> {
-    let text =
-        std::fs::read_to_string(manifest_path).map_err(|source| BakeError::ReadManifest {
-            path: manifest_path.display().to_string(),
+/// A manifest read and resolved: what every bake (whole, shard or merge) starts from.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The manifest's text, as read.
+    pub text: String,
+    /// The manifest's path as shown in messages.
+    pub shown: String,
+    /// The `[output] dir` of the manifest.
+    pub output_dir: PathBuf,
+    pub jobs: Vec<Job>,
+    /// Requested formats, sorted and deduplicated.
+    pub formats: Vec<Format>,
+}
+
+impl Prepared {
+    /// Read and resolve the manifest at `path`.
+    pub fn read(path: &Path) -> Result<Prepared, BakeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BakeError::ReadManifest {
+            path: path.display().to_string(),
             source,
         })?;
-    let shown = manifest_path.display().to_string();
-    let manifest = Manifest::parse(&text, &shown)?;
-    let jobs = plan(&manifest, &text, &shown)?;
-    let formats = dedup_formats(&manifest.output.formats);
-    for f in &formats {
-        if *f == Format::Bincode && !cfg!(feature = "bincode") {
-            return Err(BakeError::FormatUnavailable(*f));
-        }
+        Prepared::from_text(text, path.display().to_string())
     }
-    let base = manifest_path.parent().unwrap_or(Path::new("."));
-    let out_dir = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| base.join(&manifest.output.dir));
+
+    /// Resolve a manifest's text (`shown` names it in errors).
+    pub fn from_text(text: String, shown: String) -> Result<Prepared, BakeError> {
+        let manifest = Manifest::parse(&text, &shown)?;
+        let jobs = plan(&manifest, &text, &shown)?;
+        let formats = dedup_formats(&manifest.output.formats);
+        for f in &formats {
+            if *f == Format::Bincode && !cfg!(feature = "bincode") {
+                return Err(BakeError::FormatUnavailable(*f));
+            }
+        }
+        Ok(Prepared {
+            output_dir: manifest.output.dir.clone(),
+            text,
+            shown,
+            jobs,
+            formats,
+        })
+    }
+
+    /// For each material, the earlier material it is identical to (same content hash), if any.
+    pub fn duplicates(&self) -> Vec<Option<usize>> {
+        let hashes: Vec<String> = self.jobs.iter().map(content_hash).collect();
+        (0..hashes.len())
+            .map(|j| hashes[..j].iter().position(|h| *h == hashes[j]))
+            .collect()
+    }
+}
+
+/// Create `out_dir`, check that it can be written and remove stale temporary files.
+pub(crate) fn prepare_out_dir(out_dir: &Path) -> Result<(), BakeError> {
     let out_err = |source| BakeError::OutDir {
         path: out_dir.display().to_string(),
         source,
     };
-    std::fs::create_dir_all(&out_dir).map_err(out_err)?;
+    std::fs::create_dir_all(out_dir).map_err(out_err)?;
     // Fail early, before any work, if the folder cannot be written.
     let probe = out_dir.join(format!(".fiberlut-write-probe-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(out_err)?;
     std::fs::remove_file(&probe).map_err(out_err)?;
-    remove_stale_temps(&out_dir).map_err(out_err)?;
+    remove_stale_temps(out_dir).map_err(out_err)?;
+    Ok(())
+}
 
-    let mut cache = Cache::load(&out_dir);
-    let progress = super::progress::Progress::new(opts.progress, jobs.len());
-    let mut reports: Vec<MaterialReport> = Vec::new();
-    let mut baked: Vec<(String, String, Table, HeldOut)> = Vec::new(); // (content hash, name, table, error)
-    for job in &jobs {
-        progress.start(&job.name);
-        let t0 = Instant::now();
-        let ih = input_hash(job, &formats);
-        let ch = content_hash(job);
-        let model = match job.source {
-            Source::Analytic(k) => k.name().to_string(),
-            Source::Mc => "mc".into(),
-        };
-        if cache.is_fresh(&out_dir, &job.name, &ih) {
-            let files = cache.materials[&job.name]
-                .outputs
-                .iter()
-                .map(|o| o.file.clone())
-                .collect::<Vec<_>>();
-            let bytes = files
-                .iter()
-                .filter(|f| f.ends_with(".flut"))
-                .filter_map(|f| std::fs::metadata(out_dir.join(f)).ok())
-                .map(|m| m.len() as usize)
-                .sum();
-            reports.push(MaterialReport {
-                name: job.name.clone(),
-                model,
-                representation: repr_name(job.representation).into(),
-                resolution: "-".into(),
-                bytes,
-                max_error: None,
-                seconds: t0.elapsed().as_secs_f64(),
-                status: Status::Cached,
-                skipped: vec!["unchanged since the last bake".into()],
-                files,
-            });
-            progress.finish_one();
-            continue;
+/// Compute the parts of consecutive units of `job` (`bake::units`, canonical order): the one
+/// place where a bake computes anything.
+pub fn compute_units(job: &Job, kinds: &[UnitKind]) -> Result<Vec<Part>, BakeError> {
+    match fixed_res(job) {
+        Some(res) => Ok(parts::compute(job, res, kinds)?),
+        None => {
+            if kinds != [UnitKind::Ladder] {
+                return Err(TableError::Parts {
+                    material: job.name.clone(),
+                    message: "a material with a tolerance is one unit".into(),
+                }
+                .into());
+            }
+            let (res, values) = ladder(job)?;
+            Ok(vec![Part::Material { res, values }])
         }
-        let (table, err, status) = if let Some((_, first, t, e)) = baked.iter().find(|b| b.0 == ch)
-        {
-            let mut t = t.clone();
-            t.spec.name = job.name.clone();
-            (t, e.clone(), Status::Duplicate { of: first.clone() })
-        } else {
-            let (t, e) = bake_table(job)?;
-            baked.push((ch, job.name.clone(), t.clone(), e.clone()));
-            (t, e, Status::Baked)
-        };
-        let (files, bytes) = write_outputs(&out_dir, job, &table, &formats, &ih)?;
+    }
+}
+
+/// Reduce every part of `job` (all its units, canonical order) to its table and measure the
+/// table's error against its source.
+pub fn reduce_job(job: &Job, parts: Vec<Part>) -> Result<(Table, HeldOut), BakeError> {
+    let (res, values) = match fixed_res(job) {
+        Some(res) => (res, parts::assemble(job, res, parts)?),
+        None => {
+            let mut it = parts.into_iter();
+            match (it.next(), it.next()) {
+                (Some(Part::Material { res, values }), None) => {
+                    parts::check_material(job, res, &values)?;
+                    (res, values)
+                }
+                _ => {
+                    return Err(TableError::Parts {
+                        material: job.name.clone(),
+                        message: "expected one whole-material part at a ladder resolution".into(),
+                    }
+                    .into())
+                }
+            }
+        }
+    };
+    let t = Table::with_lobes(table_spec(job, res), values, &job.lobes, res);
+    let e = claimed_error(job, build_flut(&t, "")?.as_bytes());
+    Ok((t, e))
+}
+
+/// The tolerance ladder: the coarsest rung whose claimed error is within the tolerance (the
+/// finest rung when none is, or when the source has no pointwise error), with its node values
+/// before the lobe selection.
+fn ladder(job: &Job) -> Result<(Res, NodeValues), BakeError> {
+    let ResolutionChoice::Tolerance(tol) = job.resolution else {
+        unreachable!("ladder() is called for tolerance materials only")
+    };
+    let mut last = None;
+    for rung in TOLERANCE_LADDER {
+        let res = ladder_res(rung);
+        let values = parts::compute_all(job, res)?;
+        let t = Table::with_lobes(table_spec(job, res), values.clone(), &job.lobes, res);
+        let e = claimed_error(job, build_flut(&t, "")?.as_bytes());
+        last = Some((res, values));
+        if e.relative_l2.is_some_and(|x| x <= tol) {
+            break;
+        }
+    }
+    Ok(last.expect("the ladder is not empty"))
+}
+
+/// Writes materials' outputs and keeps the cache and the summary (shared by `bake` and
+/// `merge`, so both write the same files).
+pub(crate) struct Writer<'a> {
+    pub out_dir: PathBuf,
+    formats: &'a [Format],
+    cache: Cache,
+    pub reports: Vec<MaterialReport>,
+}
+
+impl<'a> Writer<'a> {
+    pub fn new(out_dir: PathBuf, formats: &'a [Format]) -> Writer<'a> {
+        let cache = Cache::load(&out_dir);
+        Writer {
+            out_dir,
+            formats,
+            cache,
+            reports: Vec::new(),
+        }
+    }
+
+    /// Whether `job`'s outputs are up to date; if so, report it as cached.
+    fn cached(&mut self, job: &Job, t0: Instant) -> bool {
+        let ih = input_hash(job, self.formats);
+        if !self.cache.is_fresh(&self.out_dir, &job.name, &ih) {
+            return false;
+        }
+        let files = self.cache.materials[&job.name]
+            .outputs
+            .iter()
+            .map(|o| o.file.clone())
+            .collect::<Vec<_>>();
+        let bytes = files
+            .iter()
+            .filter(|f| f.ends_with(".flut"))
+            .filter_map(|f| std::fs::metadata(self.out_dir.join(f)).ok())
+            .map(|m| m.len() as usize)
+            .sum();
+        self.reports.push(MaterialReport {
+            name: job.name.clone(),
+            model: model_name(job),
+            representation: repr_name(job.representation).into(),
+            resolution: "-".into(),
+            bytes,
+            max_error: None,
+            seconds: t0.elapsed().as_secs_f64(),
+            status: Status::Cached,
+            skipped: vec!["unchanged since the last bake".into()],
+            files,
+        });
+        true
+    }
+
+    /// Write `job`'s outputs from its table, record them in the cache and report them.
+    pub fn write(
+        &mut self,
+        job: &Job,
+        table: &Table,
+        err: &HeldOut,
+        status: Status,
+        t0: Instant,
+    ) -> Result<(), BakeError> {
+        let out_dir = &self.out_dir;
+        let ih = input_hash(job, self.formats);
+        let (files, bytes) = write_outputs(out_dir, job, table, self.formats, &ih)?;
         let records = files
             .iter()
             .map(|f| {
@@ -215,42 +335,97 @@ pub fn bake(manifest_path: &Path, opts: &BakeOptions) -> Result<BakeReport, Bake
                 path: out_dir.display().to_string(),
                 source,
             })?;
-        cache.record(
+        self.cache.record(
             &job.name,
             Entry {
-                input_hash: ih.clone(),
+                input_hash: ih,
                 outputs: records,
             },
         );
-        cache.save(&out_dir).map_err(|source| BakeError::Write {
-            path: out_dir.join(super::cache::CACHE_FILE).display().to_string(),
-            source,
-        })?;
-        reports.push(MaterialReport {
+        self.cache
+            .save(out_dir)
+            .map_err(|source| BakeError::Write {
+                path: out_dir.join(super::cache::CACHE_FILE).display().to_string(),
+                source,
+            })?;
+        self.reports.push(MaterialReport {
             name: job.name.clone(),
-            model,
+            model: model_name(job),
             representation: repr_name(job.representation).into(),
-            resolution: resolution_text(&table),
+            resolution: resolution_text(table),
             bytes,
             max_error: err.relative_l2,
             seconds: t0.elapsed().as_secs_f64(),
             status,
-            skipped: skipped_text(job, &table),
+            skipped: skipped_text(job, table),
             files,
         });
+        Ok(())
+    }
+
+    /// Forget materials no longer in the manifest and save the cache.
+    pub fn finish(mut self, jobs: &[Job]) -> Result<BakeReport, BakeError> {
+        let names: Vec<&str> = jobs.iter().map(|j| j.name.as_str()).collect();
+        self.cache.retain(&names);
+        self.cache
+            .save(&self.out_dir)
+            .map_err(|source| BakeError::Write {
+                path: self.out_dir.display().to_string(),
+                source,
+            })?;
+        Ok(BakeReport {
+            out_dir: self.out_dir,
+            materials: self.reports,
+        })
+    }
+}
+
+/// Bake a manifest file: per material, compute all its units, reduce them to its table and
+/// write its outputs (materials unchanged since the last bake are skipped, and a material
+/// identical to one baked earlier in the run reuses its table).
+pub fn bake(manifest_path: &Path, opts: &BakeOptions) -> Result<BakeReport, BakeError> {
+    let prepared = Prepared::read(manifest_path)?;
+    let base = manifest_path.parent().unwrap_or(Path::new("."));
+    let out_dir = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| base.join(&prepared.output_dir));
+    prepare_out_dir(&out_dir)?;
+    let jobs = &prepared.jobs;
+    let mut writer = Writer::new(out_dir, &prepared.formats);
+    let progress = super::progress::Progress::new(opts.progress, jobs.len());
+    let mut baked: Vec<(String, String, Table, HeldOut)> = Vec::new(); // (content hash, name, table, error)
+    for job in jobs {
+        progress.start(&job.name);
+        let t0 = Instant::now();
+        if writer.cached(job, t0) {
+            progress.finish_one();
+            continue;
+        }
+        let ch = content_hash(job);
+        let (table, err, status) = if let Some((_, first, t, e)) = baked.iter().find(|b| b.0 == ch)
+        {
+            let mut t = t.clone();
+            t.spec.name = job.name.clone();
+            (t, e.clone(), Status::Duplicate { of: first.clone() })
+        } else {
+            let parts = compute_units(job, &job_units(job))?;
+            let (t, e) = reduce_job(job, parts)?;
+            baked.push((ch, job.name.clone(), t.clone(), e.clone()));
+            (t, e, Status::Baked)
+        };
+        writer.write(job, &table, &err, status, t0)?;
         progress.finish_one();
     }
     progress.done();
-    let names: Vec<&str> = jobs.iter().map(|j| j.name.as_str()).collect();
-    cache.retain(&names);
-    cache.save(&out_dir).map_err(|source| BakeError::Write {
-        path: out_dir.display().to_string(),
-        source,
-    })?;
-    Ok(BakeReport {
-        out_dir,
-        materials: reports,
-    })
+    writer.finish(jobs)
+}
+
+fn model_name(job: &Job) -> String {
+    match job.source {
+        Source::Analytic(k) => k.name().to_string(),
+        Source::Mc => "mc".into(),
+    }
 }
 
 fn dedup_formats(f: &[Format]) -> Vec<Format> {
@@ -305,52 +480,6 @@ fn skipped_text(job: &Job, t: &Table) -> Vec<String> {
         ));
     }
     v
-}
-
-/// Compute a material's table at its resolution (or the coarsest one meeting its tolerance)
-/// and measure its error against the source.
-fn bake_table(job: &Job) -> Result<(Table, HeldOut), BakeError> {
-    let dense_o = |t: Option<usize>| t.unwrap_or(64);
-    match job.resolution {
-        ResolutionChoice::Fixed {
-            theta_i,
-            phi,
-            theta_o,
-        } => {
-            let t = compute(
-                job,
-                Res {
-                    theta_i,
-                    phi,
-                    theta_o: dense_o(theta_o),
-                },
-            )?;
-            let bytes = build_flut(&t, "")?;
-            let e = claimed_error(job, bytes.as_bytes());
-            Ok((t, e))
-        }
-        ResolutionChoice::Tolerance(tol) => {
-            let mut last = None;
-            for (ti, phi) in TOLERANCE_LADDER {
-                let t = compute(
-                    job,
-                    Res {
-                        theta_i: ti,
-                        phi,
-                        theta_o: 2 * ti,
-                    },
-                )?;
-                let bytes = build_flut(&t, "")?;
-                let e = claimed_error(job, bytes.as_bytes());
-                let ok = e.relative_l2.is_some_and(|x| x <= tol);
-                last = Some((t, e));
-                if ok {
-                    break;
-                }
-            }
-            Ok(last.expect("the ladder is not empty"))
-        }
-    }
 }
 
 /// The error the summary claims: four independent held-out runs of 4096 points, pooled.

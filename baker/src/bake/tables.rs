@@ -1,19 +1,17 @@
 //! Node values of a material's tables, computed in parallel from its source, and the table
 //! layout handed to the runtime's builder (the single writer of `.flut`).
 //!
-//! Every node value is computed independently of every other, and results are collected in
-//! node order (rayon's order-preserving `collect`), so the tables are bit-identical for any
-//! thread count.
+//! Every node value is computed independently of every other (in units, `bake::units`, whose
+//! partial results `bake::parts` reduces), and results are collected in node order (rayon's
+//! order-preserving `collect`), so the tables are bit-identical for any thread count.
 
 use fiberlut::builder::{AxisSpec, MaterialSpec as TableSpec};
 use fiberlut::format::{Dtype, Param};
-use fiberlut::{FiberParams, Lobe, LobeMask, Rgb};
-use rayon::prelude::*;
+use fiberlut::{Lobe, LobeMask, Rgb};
 
-use super::manifest::{LobeSelection, Representation, Source};
-use super::moments::lobe_form;
+use super::manifest::{LobeSelection, Source};
 use super::plan::Job;
-use crate::model::registry::{build, ModelError, ModelOptions};
+use crate::model::registry::ModelError;
 use crate::model::LobeParams;
 
 /// A lobe whose albedo stays below this fraction of the total at every θi node (and every
@@ -30,7 +28,7 @@ pub struct Res {
 }
 
 /// The computed node values of one material, in the builder's node order.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum NodeValues {
     /// Per (params…, θi, φ) node, every lobe's N, cone and v.
     Lobe(Vec<[LobeParams; 4]>),
@@ -59,6 +57,9 @@ pub enum TableError {
     },
     #[error("material '{material}': {message}")]
     Source { material: String, message: String },
+    /// Partial results that do not reduce to the material's table (a sharded bake).
+    #[error("material '{material}': {message}")]
+    Parts { material: String, message: String },
 }
 
 impl Table {
@@ -148,71 +149,16 @@ pub fn table_spec(job: &Job, res: Res) -> TableSpec {
     spec
 }
 
-fn node_params(job: &Job, combo: &[usize]) -> FiberParams {
-    job.params_at(combo)
-}
-
-/// Compute a material's node values (analytic sources; the Monte Carlo has its own path).
+/// Compute a material's table at resolution `res`: every row unit computed and reduced
+/// (`bake::parts`), then the lobe selection applied.
 pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
-    let Source::Analytic(kind) = job.source else {
-        return super::mc_source::compute(job, res);
-    };
-    let spec = table_spec(job, res);
-    let combos = param_combos(job);
-    let models = combos
-        .iter()
-        .map(|c| {
-            build(kind, &node_params(job, c), ModelOptions::default()).map_err(|source| {
-                TableError::Model {
-                    material: job.name.clone(),
-                    source,
-                }
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let thetas: Vec<f64> = (0..res.theta_i).map(|i| spec.theta_i.node(i)).collect();
-    let phis: Vec<f64> = (0..res.phi).map(|j| spec.phi_axis().node(j)).collect();
-    let values = match job.representation {
-        Representation::Lobe => {
-            let tasks: Vec<(usize, usize, usize)> = (0..combos.len())
-                .flat_map(|c| {
-                    (0..res.theta_i).flat_map(move |i| (0..res.phi).map(move |j| (c, i, j)))
-                })
-                .collect();
-            NodeValues::Lobe(
-                tasks
-                    .par_iter()
-                    .map(|&(c, i, j)| lobe_form(models[c].as_ref(), thetas[i], phis[j]))
-                    .collect(),
-            )
-        }
-        Representation::Dense => {
-            let tos: Vec<f64> = (0..res.theta_o)
-                .map(|k| spec.theta_o_axis().node(k))
-                .collect();
-            let tasks: Vec<(usize, usize, usize, usize)> = (0..combos.len())
-                .flat_map(|c| {
-                    (0..res.theta_i).flat_map(move |i| {
-                        (0..res.theta_o).flat_map(move |k| (0..res.phi).map(move |j| (c, i, k, j)))
-                    })
-                })
-                .collect();
-            NodeValues::Dense(
-                tasks
-                    .par_iter()
-                    .map(|&(c, i, k, j)| {
-                        let s = models[c].eval(&fiberlut::Angles {
-                            theta_i: thetas[i],
-                            theta_o: tos[k],
-                            phi: phis[j],
-                        });
-                        s.lobes.map(|l| l.value)
-                    })
-                    .collect(),
-            )
-        }
-    };
-    Ok(Table::with_lobes(spec, values, &job.lobes, res))
+    let values = super::parts::compute_all(job, res)?;
+    Ok(Table::with_lobes(
+        table_spec(job, res),
+        values,
+        &job.lobes,
+        res,
+    ))
 }
 
 /// Per-lobe albedo (mean of RGB) at every outer node (params…, θi) of a lobe-form table,

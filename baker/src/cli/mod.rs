@@ -9,6 +9,7 @@ pub mod eval;
 pub mod inspect;
 pub mod lut;
 pub mod mc;
+pub mod merge;
 pub mod params;
 pub mod sample;
 
@@ -34,6 +35,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// The Monte Carlo ground truth at one θi
     Mc(mc::McArgs),
+    /// Merge the shard files of a sharded bake into the files a whole bake writes
+    Merge(merge::MergeArgs),
 }
 
 /// Run one parsed command line.
@@ -45,5 +48,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Albedo(a) => albedo::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Mc(args) => mc::run(args),
+        Command::Merge(a) => merge::run(a),
     }
 }

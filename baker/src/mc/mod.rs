@@ -203,21 +203,25 @@ fn bin_index(s: f64, phi_abs: f64, k: usize, l: usize) -> (usize, usize) {
 }
 
 /// Raw sums of one batch (or of the whole run), all in path order.
-#[derive(Clone, Debug)]
-struct Tally {
-    albedo: [[f64; 3]; 4],
-    lost: [f64; 3],
-    lost_by_cause: [[f64; 3]; Cause::COUNT],
+///
+/// Public so that the baker can split a run into its batches (sharded bakes) and reduce them
+/// later with [`Tally::add`] in batch order, exactly as [`simulate`] does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tally {
+    pub albedo: [[f64; 3]; 4],
+    pub lost: [f64; 3],
+    pub lost_by_cause: [[f64; 3]; Cause::COUNT],
     /// Per lobe × φ bin: Σw (RGB), Σw̄, Σw̄², Σw̄ s, Σw̄ s² (w̄ = mean of RGB).
-    phi_w: Vec<[f64; 3]>,
-    phi_m: Vec<[f64; 4]>,
+    pub phi_w: Vec<[f64; 3]>,
+    pub phi_m: Vec<[f64; 4]>,
     /// Per lobe × sin θo bin × φ bin: Σw (RGB) and Σw̄².
-    hist: Vec<[f64; 3]>,
-    hist_sq: Vec<f64>,
+    pub hist: Vec<[f64; 3]>,
+    pub hist_sq: Vec<f64>,
 }
 
 impl Tally {
-    fn new(k: usize, l: usize) -> Tally {
+    /// Zero sums for `k` sin θo bins and `l` φ bins.
+    pub fn new(k: usize, l: usize) -> Tally {
         Tally {
             albedo: [[0.0; 3]; 4],
             lost: [0.0; 3],
@@ -229,12 +233,8 @@ impl Tally {
         }
     }
 
-    fn add(&mut self, o: &Tally) {
-        fn add3(a: &mut [f64; 3], b: &[f64; 3]) {
-            for c in 0..3 {
-                a[c] += b[c];
-            }
-        }
+    /// Add another tally of the same layout, element by element.
+    pub fn add(&mut self, o: &Tally) {
         for (a, b) in self.albedo.iter_mut().zip(&o.albedo) {
             add3(a, b);
         }
@@ -246,9 +246,7 @@ impl Tally {
             add3(a, b);
         }
         for (a, b) in self.phi_m.iter_mut().zip(&o.phi_m) {
-            for c in 0..4 {
-                a[c] += b[c];
-            }
+            add4(a, b);
         }
         for (a, b) in self.hist.iter_mut().zip(&o.hist) {
             add3(a, b);
@@ -256,6 +254,22 @@ impl Tally {
         for (a, b) in self.hist_sq.iter_mut().zip(&o.hist_sq) {
             *a += b;
         }
+    }
+}
+
+/// a += b per channel (the one addition every reduction of tallies uses).
+#[inline]
+pub fn add3(a: &mut [f64; 3], b: &[f64; 3]) {
+    for c in 0..3 {
+        a[c] += b[c];
+    }
+}
+
+/// a += b per component.
+#[inline]
+pub fn add4(a: &mut [f64; 4], b: &[f64; 4]) {
+    for c in 0..4 {
+        a[c] += b[c];
     }
 }
 
@@ -334,6 +348,147 @@ fn batch_stderr(totals: &[f64], sizes: &[u64]) -> f64 {
     (b / (b - 1.0) * ss).sqrt() / n
 }
 
+/// Path index bounds of the [`BATCHES`] batches of a run of `paths` paths: batch b holds the
+/// paths [bounds\[b\], bounds\[b + 1\]), b_k = ⌊N k / B⌋.
+pub fn batch_bounds(paths: u64) -> Vec<u64> {
+    (0..=BATCHES as u64)
+        .map(|b| ((paths as u128 * b as u128) / BATCHES as u128) as u64)
+        .collect()
+}
+
+/// One validated configuration ready to run batch by batch: [`simulate`] runs every batch and
+/// reduces them in batch order; the baker's sharded bakes run some batches here and reduce
+/// them elsewhere, in the same order, with [`Tally::add`].
+pub struct Simulation {
+    cfg: McConfig,
+    scene: Scene,
+    theta_bits: u64,
+    bounds: Vec<u64>,
+}
+
+impl Simulation {
+    /// Validate `cfg` and set up its scene and batches.
+    pub fn new(cfg: &McConfig) -> Result<Simulation, McError> {
+        cfg.validate()?;
+        let p = &cfg.params;
+        let scene = Scene {
+            projection: cfg.projection,
+            ..Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i)
+        };
+        Ok(Simulation {
+            cfg: *cfg,
+            scene,
+            theta_bits: cfg.theta_i.to_bits(),
+            bounds: batch_bounds(cfg.paths),
+        })
+    }
+
+    /// The sums of batch `b` (< [`BATCHES`]), in path order. `progress` as in [`simulate`].
+    pub fn batch(&self, b: usize, progress: &(dyn Fn(u64) + Sync)) -> Tally {
+        run_batch(
+            &self.scene,
+            &self.cfg,
+            self.theta_bits,
+            self.bounds[b]..self.bounds[b + 1],
+            progress,
+        )
+    }
+
+    /// Paths of every batch.
+    pub fn batch_sizes(&self) -> Vec<u64> {
+        self.bounds.windows(2).map(|w| w[1] - w[0]).collect()
+    }
+
+    /// The result from the sums of all batches (`total`, reduced in batch order) and the
+    /// per-batch lobe and lost totals `per_batch[b] = [albedo_R, albedo_TT, albedo_TRT,
+    /// albedo_res, lost]` (for the batch-means standard errors).
+    pub fn result(&self, total: &Tally, per_batch: &[[[f64; 3]; 5]]) -> McResult {
+        let cfg = &self.cfg;
+        let sizes = self.batch_sizes();
+        let (kk, ll) = (cfg.bins_theta_o, cfg.bins_phi);
+        let nf = cfg.paths as f64;
+        let stderr_of = |idx: usize, c: usize| {
+            let v: Vec<f64> = per_batch.iter().map(|r| r[idx][c]).collect();
+            batch_stderr(&v, &sizes)
+        };
+        let mut lobes = [LobeAlbedo::default(); 4];
+        for (li, lobe) in lobes.iter_mut().enumerate() {
+            for c in 0..3 {
+                lobe.albedo[c] = total.albedo[li][c] / nf;
+                lobe.stderr[c] = stderr_of(li, c);
+            }
+        }
+        let lost = total.lost.map(|x| x / nf);
+        let lost_stderr = [stderr_of(4, 0), stderr_of(4, 1), stderr_of(4, 2)];
+        let omega = bin_solid_angle(kk, ll);
+        let hist_stderr: [Vec<f64>; 4] = core::array::from_fn(|l| {
+            let range = l * kk * ll..(l + 1) * kk * ll;
+            total.hist[range.clone()]
+                .iter()
+                .zip(&total.hist_sq[range])
+                .map(|(w, &sq)| mean_se((w[0] + w[1] + w[2]) / 3.0, sq, nf) / omega)
+                .collect()
+        });
+        McResult {
+            config: *cfg,
+            lobes,
+            lost,
+            lost_stderr,
+            lost_by_cause: total.lost_by_cause.map(|x| x.map(|v| v / nf)),
+            phi: phi_bins(&total.phi_w, &total.phi_m, ll, nf),
+            hist: hist_values(&total.hist, kk, ll, nf),
+            hist_stderr,
+        }
+    }
+}
+
+/// Standard error of a mean of N i.i.d. values from their sum and sum of squares:
+/// √((⟨x²⟩ − ⟨x⟩²)/N).
+fn mean_se(sum: f64, sum_sq: f64, nf: f64) -> f64 {
+    ((sum_sq / nf - (sum / nf).powi(2)).max(0.0) / nf).sqrt()
+}
+
+/// Solid angle of a folded histogram bin, Ω_B = 2 · (2/K) · (π/L) (physics.md §3.5).
+fn bin_solid_angle(kk: usize, ll: usize) -> f64 {
+    2.0 * (2.0 / kk as f64) * (core::f64::consts::PI / ll as f64)
+}
+
+/// The per-lobe φ bins from the φ sums of a run of `nf` paths (layout of [`Tally::phi_w`] and
+/// [`Tally::phi_m`], `ll` bins per lobe).
+pub fn phi_bins(phi_w: &[[f64; 3]], phi_m: &[[f64; 4]], ll: usize, nf: f64) -> [Vec<PhiBin>; 4] {
+    let pi = core::f64::consts::PI;
+    core::array::from_fn(|l| {
+        (0..ll)
+            .map(|j| {
+                let w = phi_w[l * ll + j];
+                let m = phi_m[l * ll + j];
+                let nonempty = m[0] > 0.0;
+                PhiBin {
+                    phi_lo: pi * j as f64 / ll as f64,
+                    phi_hi: pi * (j + 1) as f64 / ll as f64,
+                    weight_rgb: w.map(|x| x / nf),
+                    weight: m[0] / nf,
+                    weight_stderr: mean_se(m[0], m[1], nf),
+                    mean_sin: nonempty.then(|| m[2] / m[0]),
+                    mean_sin2: nonempty.then(|| m[3] / m[0]),
+                }
+            })
+            .collect()
+    })
+}
+
+/// Per lobe, S = (1/N) Σ w / Ω_B per (sin θo, φ) bin (physics.md §3.5), from the histogram
+/// sums of a run of `nf` paths (layout of [`Tally::hist`]).
+pub fn hist_values(hist: &[[f64; 3]], kk: usize, ll: usize, nf: f64) -> [Vec<[f64; 3]>; 4] {
+    let omega = bin_solid_angle(kk, ll);
+    core::array::from_fn(|l| {
+        hist[l * kk * ll..(l + 1) * kk * ll]
+            .iter()
+            .map(|w| w.map(|x| x / (nf * omega)))
+            .collect()
+    })
+}
+
 /// Run the simulation on the current rayon pool. `progress` is called with counts of
 /// completed paths (from worker threads; their sum reaches `paths`).
 ///
@@ -342,18 +497,7 @@ fn batch_stderr(totals: &[f64], sizes: &[u64]) -> f64 {
 /// batch order (they are processed in waves of at most one batch per thread, which bounds
 /// memory without changing that order).
 pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McResult, McError> {
-    cfg.validate()?;
-    let p = &cfg.params;
-    let scene = Scene {
-        projection: cfg.projection,
-        ..Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i)
-    };
-    let theta_bits = cfg.theta_i.to_bits();
-    let n = cfg.paths;
-    let bounds: Vec<u64> = (0..=BATCHES as u64)
-        .map(|b| ((n as u128 * b as u128) / BATCHES as u128) as u64)
-        .collect();
-    let sizes: Vec<u64> = bounds.windows(2).map(|w| w[1] - w[0]).collect();
+    let sim = Simulation::new(cfg)?;
     let (kk, ll) = (cfg.bins_theta_o, cfg.bins_phi);
     let mut total = Tally::new(kk, ll);
     // Per-batch totals for the standard errors: 4 lobes + lost, RGB.
@@ -361,10 +505,7 @@ pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McRes
     let wave = rayon::current_num_threads().max(1);
     let ids: Vec<usize> = (0..BATCHES).collect();
     for group in ids.chunks(wave) {
-        let tallies: Vec<Tally> = group
-            .par_iter()
-            .map(|&b| run_batch(&scene, cfg, theta_bits, bounds[b]..bounds[b + 1], progress))
-            .collect();
+        let tallies: Vec<Tally> = group.par_iter().map(|&b| sim.batch(b, progress)).collect();
         for t in &tallies {
             total.add(t);
             let mut row = [[0.0; 3]; 5];
@@ -373,64 +514,5 @@ pub fn simulate(cfg: &McConfig, progress: &(dyn Fn(u64) + Sync)) -> Result<McRes
             per_batch.push(row);
         }
     }
-    let nf = n as f64;
-    let stderr_of = |idx: usize, c: usize| {
-        let v: Vec<f64> = per_batch.iter().map(|r| r[idx][c]).collect();
-        batch_stderr(&v, &sizes)
-    };
-    let mut lobes = [LobeAlbedo::default(); 4];
-    for (li, lobe) in lobes.iter_mut().enumerate() {
-        for c in 0..3 {
-            lobe.albedo[c] = total.albedo[li][c] / nf;
-            lobe.stderr[c] = stderr_of(li, c);
-        }
-    }
-    let lost = total.lost.map(|x| x / nf);
-    let lost_stderr = [stderr_of(4, 0), stderr_of(4, 1), stderr_of(4, 2)];
-    let pi = core::f64::consts::PI;
-    let mean_se = |sum: f64, sum_sq: f64| ((sum_sq / nf - (sum / nf).powi(2)).max(0.0) / nf).sqrt();
-    let phi: [Vec<PhiBin>; 4] = core::array::from_fn(|l| {
-        (0..ll)
-            .map(|j| {
-                let w = total.phi_w[l * ll + j];
-                let m = total.phi_m[l * ll + j];
-                let nonempty = m[0] > 0.0;
-                PhiBin {
-                    phi_lo: pi * j as f64 / ll as f64,
-                    phi_hi: pi * (j + 1) as f64 / ll as f64,
-                    weight_rgb: w.map(|x| x / nf),
-                    weight: m[0] / nf,
-                    weight_stderr: mean_se(m[0], m[1]),
-                    mean_sin: nonempty.then(|| m[2] / m[0]),
-                    mean_sin2: nonempty.then(|| m[3] / m[0]),
-                }
-            })
-            .collect()
-    });
-    // S = (1/N) Σ w / Ω_B (physics.md §3.5).
-    let omega = 2.0 * (2.0 / kk as f64) * (pi / ll as f64);
-    let hist: [Vec<[f64; 3]>; 4] = core::array::from_fn(|l| {
-        total.hist[l * kk * ll..(l + 1) * kk * ll]
-            .iter()
-            .map(|w| w.map(|x| x / (nf * omega)))
-            .collect()
-    });
-    let hist_stderr: [Vec<f64>; 4] = core::array::from_fn(|l| {
-        let range = l * kk * ll..(l + 1) * kk * ll;
-        total.hist[range.clone()]
-            .iter()
-            .zip(&total.hist_sq[range])
-            .map(|(w, &sq)| mean_se((w[0] + w[1] + w[2]) / 3.0, sq) / omega)
-            .collect()
-    });
-    Ok(McResult {
-        config: *cfg,
-        lobes,
-        lost,
-        lost_stderr,
-        lost_by_cause: total.lost_by_cause.map(|x| x.map(|v| v / nf)),
-        phi,
-        hist,
-        hist_stderr,
-    })
+    Ok(sim.result(&total, &per_batch))
 }
