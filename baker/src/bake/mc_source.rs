@@ -1,6 +1,7 @@
 //! Tables from the Monte Carlo ground truth (physics.md §2.6).
 //!
-//! One simulation per (parameter node, θi node), with φ bins laid out so that every table
+//! One simulation per (parameter node, θi node) row, run as its 64 path batches (the work units
+//! of `bake::units`, reduced in batch order by `bake::parts`), with φ bins laid out so that every table
 //! node gets its own bin centred on it: the simulation uses 2(n_φ − 1) half-width bins over
 //! [0, π], and node j collects half-bins 2j − 1 and 2j (the end nodes one half-bin each).
 //! Lobe form: per node, N_p is the bin's albedo per unit φ and (θcone, v) the exact moment

@@ -233,3 +233,48 @@ pub fn assignment(units: &[Unit], count: usize) -> Vec<usize> {
 pub fn total_cost(units: &[Unit]) -> u64 {
     units.iter().map(|u| u.cost).fold(0, u64::saturating_add)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn units(costs: &[u64]) -> Vec<Unit> {
+        costs
+            .iter()
+            .map(|&cost| Unit {
+                job: 0,
+                kind: UnitKind::Ladder,
+                cost,
+            })
+            .collect()
+    }
+
+    /// Shards are contiguous, cover every unit once, and each holds its equal share of the
+    /// cost to within one unit on either side.
+    #[test]
+    fn shards_are_contiguous_and_balanced() {
+        let costs: Vec<u64> = (0..500u64).map(|k| 1 + (k * 7919) % 1000).collect();
+        let u = units(&costs);
+        let total: u64 = costs.iter().sum();
+        let max = *costs.iter().max().unwrap();
+        for n in [1usize, 2, 3, 4, 7, 64, 499, 500, 600] {
+            let mut next = 0;
+            for i in 0..n {
+                let r = shard_range(&u, i, n);
+                assert_eq!(r.start, next, "n = {n}, shard {i}");
+                next = r.end;
+                let c = total_cost(&u[r]) as f64;
+                let share = total as f64 / n as f64;
+                assert!(
+                    (c - share).abs() <= max as f64,
+                    "n = {n}, shard {i}: {c} vs {share}"
+                );
+            }
+            assert_eq!(next, u.len(), "n = {n}");
+        }
+        // More shards than units: some are empty, none is lost.
+        let few = units(&[5, 5]);
+        let sizes: Vec<usize> = (0..5).map(|i| shard_range(&few, i, 5).len()).collect();
+        assert_eq!(sizes.iter().sum::<usize>(), 2);
+    }
+}

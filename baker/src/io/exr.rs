@@ -223,7 +223,7 @@ mod tests {
 
     #[test]
     fn round_trip_and_deterministic_bytes() {
-        let dir = std::env::temp_dir().join(format!("fiberlut-exr-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("fiberlut-exr-io-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
         let meta = "{\"material\":\"café ☕\"}";
