@@ -9,6 +9,7 @@ pub mod eval;
 pub mod inspect;
 pub mod lut;
 pub mod mc;
+pub mod merge;
 pub mod params;
 pub mod report;
 pub mod sample;
@@ -37,6 +38,8 @@ pub enum Command {
     Mc(mc::McArgs),
     /// Accuracy and performance report with plots
     Report(report::ReportArgs),
+    /// Merge the shard files of a sharded bake into the files a whole bake writes
+    Merge(merge::MergeArgs),
 }
 
 /// Run one parsed command line.
@@ -49,5 +52,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Inspect(a) => inspect::run(a),
         Command::Mc(args) => mc::run(args),
         Command::Report(a) => report::run(a),
+        Command::Merge(a) => merge::run(a),
     }
 }
