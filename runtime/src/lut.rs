@@ -36,6 +36,9 @@ use crate::format::{
 use crate::longitudinal;
 use crate::real::Real;
 
+/// The GPU texture layout of a material (docs/engines.md).
+pub mod gpu_layout;
+
 const PI: f32 = core::f32::consts::PI;
 const HALF_PI: f32 = core::f32::consts::FRAC_PI_2;
 const INV_4PI: f32 = 1.0 / (4.0 * core::f32::consts::PI);
