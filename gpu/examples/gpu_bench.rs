@@ -33,7 +33,13 @@ fn main() {
             std::process::exit(1);
         }
     };
-    println!("adapter: {}", gpu.describe());
+    let lim = gpu.device.limits();
+    println!(
+        "adapter: {} (max 2D texture {}, max array layers {})",
+        gpu.describe(),
+        lim.max_texture_dimension_2d,
+        lim.max_texture_array_layers
+    );
     println!("{n} points, median of {reps}");
     let ev = Evaluator::new(&gpu.device);
     for name in ["dark_brown", "brown_textured"] {
