@@ -8,7 +8,9 @@
 
 pub mod bake;
 pub mod cli;
+pub mod fuzz;
 pub mod io;
 pub mod mc;
 pub mod model;
 pub mod physics;
+pub mod stress;

@@ -151,6 +151,13 @@ impl<T: Real> Mul<T> for Rgb<T> {
 /// and NaN cannot hang it (they give NaN, which validation rejects upstream).
 #[inline]
 pub fn wrap_angle<T: Real>(x: T) -> T {
+    // Angles already in (−π, π] are returned unchanged. The formula below is not the
+    // identity there: its two roundings moved e.g. f32 3.0 to 3.0000002 and π − 1 ulp to
+    // π − 2 ulp, but not the mirrored −φ, so S(φ) ≠ S(−φ) near steep lobe edges (found by
+    // baker/tests/properties.rs: a factor 3 at φ = ±(π − 1 ulp) on a marschner03 table).
+    if x > -T::PI && x <= T::PI {
+        return x;
+    }
     let two_pi = T::TWO * T::PI;
     // y ∈ [0, 2π): then map to (−π, π].
     let y = x + T::PI - two_pi * ((x + T::PI) / two_pi).floor();
@@ -296,6 +303,15 @@ mod tests {
             let w = wrap_angle(k as f64 * 0.37);
             assert!(w > -pi && w <= pi);
         }
+        // The identity inside (−π, π], bit for bit, and so mirror-symmetric.
+        let p32 = core::f32::consts::PI;
+        for x in [3.0f32, f32::from_bits(p32.to_bits() - 1), 1e-30, 0.5, p32] {
+            assert_eq!(wrap_angle(x).to_bits(), x.to_bits(), "{x}");
+            if x != p32 {
+                assert_eq!(wrap_angle(-x).to_bits(), (-x).to_bits(), "{x}");
+            }
+        }
+        assert_eq!(wrap_angle(-p32), p32);
     }
 
     #[test]

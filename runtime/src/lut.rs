@@ -1034,7 +1034,14 @@ impl<'a> Material<'a> {
         if !theta_i.is_finite() || !u.iter().all(|x| x.is_finite()) {
             return None;
         }
-        let u = u.map(|x| x.clamp_to(0.0, 1.0 - f32::EPSILON / 2.0));
+        // u is clamped to [2⁻²⁴, 1 − 2⁻²⁴]. The top end keeps every inverse CDF inside its
+        // last interval. The bottom end: u = 0 exactly (probability 2⁻²⁴ per number from a
+        // 24-bit generator) put the sample at the very edge of a component's support, where
+        // the density can be exactly zero (the far pole of a narrow M_c, φ = 0 of a lobe
+        // that vanishes there, θo = ±90° of a dense table), and `sample` then returned None
+        // although the albedo is positive (found by baker/tests/properties.rs). Moving
+        // [0, 2⁻²⁴) to 2⁻²⁴ changes the sampled distribution by at most 2⁻²⁴ in measure.
+        let u = u.map(|x| x.clamp_to(f32::EPSILON / 2.0, 1.0 - f32::EPSILON / 2.0));
         let mut ti = theta_i.clamp_to(-HALF_PI, HALF_PI);
         let flip = self.mirror && ti < 0.0;
         if flip {

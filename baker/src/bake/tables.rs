@@ -20,6 +20,9 @@ use crate::model::LobeParams;
 /// parameter node) is dropped by `lobes = "auto"`, its energy folded into the residual.
 pub const AUTO_LOBE_THRESHOLD: f64 = 1e-3;
 
+/// Largest finite f16 (values from 65520 up round to ∞).
+const F16_MAX: f64 = 65504.0;
+
 /// Resolution of one table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Res {
@@ -76,7 +79,35 @@ impl Table {
             folded: false,
         };
         select_lobes(&mut table, lobes, res);
+        // f16 holds at most 65504. Extremely narrow lobes (β → 1e-4, η → 1) have peak values
+        // N or S above that; they used to fail the build with "a value overflows f16" (found
+        // by baker/tests/properties.rs). Store such a table in f32 instead: the format allows
+        // either, and every table that fits f16 keeps its bytes.
+        if table.max_stored_value() > F16_MAX {
+            table.spec.dtype = Dtype::F32;
+        }
         table
+    }
+
+    /// The largest magnitude the builder will store (N or S of a kept lobe, or a cone).
+    /// Widths are stored as σ = √v ≤ [`fiberlut::format::SIGMA_MAX`], which fits f16.
+    pub fn max_stored_value(&self) -> f64 {
+        let kept: Vec<usize> = Lobe::ALL
+            .iter()
+            .filter(|l| self.spec.lobes.contains(**l))
+            .map(|l| l.index())
+            .collect();
+        let rgb = |c: Rgb<f64>| c.0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        match &self.values {
+            NodeValues::Lobe(v) => v
+                .iter()
+                .flat_map(|n| kept.iter().map(move |&p| rgb(n[p].n).max(n[p].cone.abs())))
+                .fold(0.0, f64::max),
+            NodeValues::Dense(v) => v
+                .iter()
+                .flat_map(|n| kept.iter().map(move |&p| rgb(n[p])))
+                .fold(0.0, f64::max),
+        }
     }
 
     /// Whether every stored value is grey (r = g = b in f32), so the builder stores one colour

@@ -11,6 +11,7 @@ pub mod lut;
 pub mod mc;
 pub mod params;
 pub mod sample;
+pub mod stress;
 
 /// fiberlut: precomputed fiber scattering tables.
 #[derive(Parser, Debug)]
@@ -34,6 +35,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// The Monte Carlo ground truth at one θi
     Mc(mc::McArgs),
+    /// Random and exact-boundary checks of a model or table (NaN, Inf, negatives, pdf)
+    Stress(stress::StressArgs),
 }
 
 /// Run one parsed command line.
@@ -45,5 +48,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Albedo(a) => albedo::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Mc(args) => mc::run(args),
+        Command::Stress(a) => stress::run(a),
     }
 }

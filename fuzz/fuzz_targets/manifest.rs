@@ -1,0 +1,4 @@
+//! Fuzz target: `fiberlut_bake::fuzz::manifest` (docs/reliability.md).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| fiberlut_bake::fuzz::manifest(data));
