@@ -96,4 +96,44 @@ fn allocation_is_bounded_by_file_size() {
         "peak {worst} for a {}-byte file",
         small.len()
     );
+
+    // Absurd declared sizes with valid checksums (corrupt.rs checks their messages): axes
+    // of 2^16 to 2^32 − 1 nodes, arrays of 2^40 elements, header lengths of 2^40.
+    let (meta, payload, _) = small_parts();
+    let mut files: Vec<Vec<u8>> = Vec::new();
+    for n in [1u32 << 16, 1 << 17, u32::MAX] {
+        for axis in [0usize, 1] {
+            let mut m = meta.clone();
+            m.materials[0].axes[axis].nodes = n;
+            files.push(rebuild(&m, &payload));
+        }
+    }
+    for len in [1u64 << 40, u64::MAX] {
+        let mut m = meta.clone();
+        m.materials[0].array.len = len;
+        files.push(rebuild(&m, &payload));
+    }
+    for (off, v) in [(32usize, 1u64 << 40), (48, 1 << 40), (40, u64::MAX)] {
+        let mut b = small.clone();
+        b[off..off + 8].copy_from_slice(&v.to_le_bytes());
+        let hh = fnv1a64(&b[..72]);
+        b[72..80].copy_from_slice(&hh.to_le_bytes());
+        files.push(b);
+    }
+    let mut worst_absurd = 0usize;
+    for f in &files {
+        let a = AlignedBytes::copy_from(f);
+        let (peak, ok) = load_peak(&a);
+        assert!(!ok);
+        assert!(
+            peak <= 64 * f.len(),
+            "peak {peak} for a {}-byte file",
+            f.len()
+        );
+        worst_absurd = worst_absurd.max(peak);
+    }
+    eprintln!(
+        "{} absurd-size files: worst peak {worst_absurd} bytes during load",
+        files.len()
+    );
 }

@@ -487,3 +487,47 @@ pub const THETA_I: [f32; 4] = [0.1, 0.7, -1.1, 0.99 * core::f32::consts::FRAC_PI
 pub fn all_masks() -> impl Iterator<Item = LobeMask> {
     (0u8..16).map(LobeMask)
 }
+
+/// Reassemble a `.flut` file from (possibly edited) metadata and payload with valid
+/// lengths and checksums, so that only the loader's validation can reject the edit.
+pub fn rebuild(meta: &fiberlut::format::Metadata, payload: &[u8]) -> Vec<u8> {
+    use fiberlut::format::{fnv1a64, Header, ARRAY_ALIGN, FORMAT_VERSION, HEADER_LEN};
+    let md = postcard::to_allocvec(meta).expect("metadata encodes");
+    let md_end = HEADER_LEN + md.len();
+    let po = md_end.div_ceil(ARRAY_ALIGN) * ARRAY_ALIGN;
+    let h = Header {
+        version: FORMAT_VERSION,
+        material_count: meta.materials.len() as u32,
+        metadata_offset: HEADER_LEN as u64,
+        metadata_len: md.len() as u64,
+        payload_offset: po as u64,
+        payload_len: payload.len() as u64,
+        metadata_hash: fnv1a64(&md),
+        payload_hash: fnv1a64(payload),
+    };
+    let mut out = h.to_bytes().to_vec();
+    out.extend_from_slice(&md);
+    out.resize(po, 0);
+    out.extend_from_slice(payload);
+    out
+}
+
+/// A small valid table's metadata and payload, to edit.
+pub fn small_parts() -> (fiberlut::format::Metadata, Vec<u8>, Vec<u8>) {
+    let mut spec = MaterialSpec::new("small", "analytic-test");
+    spec.theta_i.nodes = 3;
+    spec.phi_nodes = 3;
+    spec.lobes = LobeMask::only(fiberlut::Lobe::R).with(fiberlut::Lobe::Tt);
+    let m = TestModel::narrow();
+    let mut b = LutBuilder::new(provenance());
+    b.add_lobe_material(&spec, |p: &NodePoint| m.lobes(p.theta_i, p.phi, m.beta))
+        .unwrap();
+    let bytes = b.to_bytes().unwrap();
+    let lut = fiberlut::Lut::from_bytes(AlignedBytes::copy_from(&bytes).as_bytes())
+        .unwrap()
+        .metadata()
+        .clone();
+    let h = fiberlut::format::Header::parse(&bytes).unwrap();
+    let payload = bytes[h.payload_offset as usize..].to_vec();
+    (lut, payload, bytes)
+}
