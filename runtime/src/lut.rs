@@ -368,6 +368,19 @@ fn search(n: usize, cum: impl Fn(usize) -> f32, target: f32) -> (usize, f32) {
     (i, u)
 }
 
+/// Bounds of the uniform numbers the sampler uses (see [`Material::sample`]).
+const U_LO: f32 = f32::EPSILON / 2.0;
+const U_HI: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// The lobe-choice number rescaled to the chosen component, `offset / w`, kept in
+/// [U_LO, U_HI] like the input numbers: at u₀ = 1 − 2⁻²⁴ the quotient rounded to 1.0 and put a
+/// dense sample at θo = 90°, where S = 0, so `sample` returned None (found by
+/// baker/tests/properties.rs).
+#[inline]
+fn rescaled(offset: f32, w: f32) -> f32 {
+    (offset / w).clamp_to(U_LO, U_HI)
+}
+
 fn invalid(material: usize, what: &'static str) -> LoadError {
     LoadError::Invalid { material, what }
 }
@@ -1041,7 +1054,7 @@ impl<'a> Material<'a> {
         // that vanishes there, θo = ±90° of a dense table), and `sample` then returned None
         // although the albedo is positive (found by baker/tests/properties.rs). Moving
         // [0, 2⁻²⁴) to 2⁻²⁴ changes the sampled distribution by at most 2⁻²⁴ in measure.
-        let u = u.map(|x| x.clamp_to(f32::EPSILON / 2.0, 1.0 - f32::EPSILON / 2.0));
+        let u = u.map(|x| x.clamp_to(U_LO, U_HI));
         let mut ti = theta_i.clamp_to(-HALF_PI, HALF_PI);
         let flip = self.mirror && ti < 0.0;
         if flip {
@@ -1078,11 +1091,7 @@ impl<'a> Material<'a> {
                     continue;
                 }
                 if target < acc + w {
-                    choice = Some((
-                        s,
-                        c.idx[k] as usize,
-                        ((target - acc) / w).clamp_to(0.0, 1.0),
-                    ));
+                    choice = Some((s, c.idx[k] as usize, rescaled(target - acc, w)));
                     break 'outer;
                 }
                 last = Some((s, c.idx[k] as usize, acc, w));
@@ -1092,7 +1101,7 @@ impl<'a> Material<'a> {
         if choice.is_none() && !(dropped > 0.0) {
             // Rounding at the top end: take the last positive component.
             if let Some((s, k, a, w)) = last {
-                choice = Some((s, k, ((target - a) / w).clamp_to(0.0, 1.0)));
+                choice = Some((s, k, rescaled(target - a, w)));
             }
         }
         let (mut to, phi, lobe) = match choice {
