@@ -223,7 +223,9 @@ mod tests {
 
     #[test]
     fn round_trip_and_deterministic_bytes() {
-        let dir = std::env::temp_dir().join(format!("fiberlut-exr-{}", std::process::id()));
+        // Not mc::exr_out's folder: that test runs in parallel in this process and removes
+        // its folder (sharing one made this test fail intermittently).
+        let dir = std::env::temp_dir().join(format!("fiberlut-io-exr-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
         let meta = "{\"material\":\"café ☕\"}";
