@@ -8,9 +8,11 @@
 
 pub mod bake;
 pub mod cli;
+pub mod fuzz;
 pub mod io;
 pub mod mc;
 pub mod model;
 pub mod physics;
 pub mod render;
 pub mod report;
+pub mod stress;

@@ -13,6 +13,7 @@ pub mod merge;
 pub mod params;
 pub mod report;
 pub mod sample;
+pub mod stress;
 
 /// fiberlut: precomputed fiber scattering tables.
 #[derive(Parser, Debug)]
@@ -40,6 +41,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Merge the shard files of a sharded bake into the files a whole bake writes
     Merge(merge::MergeArgs),
+    /// Random and exact-boundary checks of a model or table (NaN, Inf, negatives, pdf)
+    Stress(stress::StressArgs),
 }
 
 /// Run one parsed command line.
@@ -53,5 +56,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Mc(args) => mc::run(args),
         Command::Report(a) => report::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Stress(a) => stress::run(a),
     }
 }
