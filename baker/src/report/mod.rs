@@ -69,6 +69,9 @@ pub struct Report {
     pub renders: Option<Renders>,
 }
 
+/// One rendered panel: (name, label, seconds).
+pub type RenderedPanel = (String, String, f64);
+
 /// What the rendered comparison drew (the images are `render_front.png`, `render_back.png`).
 #[derive(Clone, Debug, Serialize)]
 pub struct Renders {
@@ -78,7 +81,7 @@ pub struct Renders {
     pub height: u32,
     pub samples_per_pixel: u32,
     /// Per view (`front`, `back`): per panel (name, label, seconds).
-    pub views: Vec<(String, Vec<(String, String, f64)>)>,
+    pub views: Vec<(String, Vec<RenderedPanel>)>,
     /// Files written, relative to the report folder.
     pub files: Vec<String>,
 }
