@@ -13,6 +13,9 @@ pub struct Machine {
     pub os: String,
     /// Whether the binary was built with optimizations (timings of a debug build mean little).
     pub optimized: bool,
+    /// `/proc/loadavg`'s 1-minute load when the measurement started: other work on a shared
+    /// machine inflates the timings, and this says how much was running.
+    pub load_average: Option<f64>,
 }
 
 impl Machine {
@@ -35,17 +38,22 @@ impl Machine {
             rayon_threads: rayon::current_num_threads(),
             os: format!("{}{kernel}", std::env::consts::OS),
             optimized: !cfg!(debug_assertions),
+            load_average: std::fs::read_to_string("/proc/loadavg")
+                .ok()
+                .and_then(|s| s.split_whitespace().next()?.parse().ok()),
         }
     }
 
     /// One line for the report's header.
     pub fn describe(&self) -> String {
         format!(
-            "{}, {} hardware threads ({} used), {}{}",
+            "{}, {} hardware threads ({} used), {}, load average {} at the start{}",
             self.cpu,
             self.threads,
             self.rayon_threads,
             self.os,
+            self.load_average
+                .map_or("unknown".into(), |l| format!("{l:.2}")),
             if self.optimized {
                 ""
             } else {
