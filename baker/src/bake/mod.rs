@@ -4,6 +4,7 @@
 pub mod bincode_out;
 pub mod cache;
 pub mod exr_out;
+pub mod inline;
 pub mod manifest;
 pub mod mc_source;
 pub mod moments;

@@ -35,10 +35,6 @@ pub use self::image::{composite, Image};
 use self::integrator::{Estimator, Integrator, Lighting};
 use self::light::{PointLight, Sky};
 use self::scene::{LockParams, Scene};
-use crate::bake::manifest::Manifest;
-use crate::bake::plan::{plan, ResolutionChoice};
-use crate::bake::run::build_flut;
-use crate::bake::tables::{compute, Res};
 use crate::model::registry::{build, ModelKind, ModelOptions};
 use crate::model::ModelError;
 
@@ -239,22 +235,20 @@ pub fn table_params(params: &[Param], path: &Path) -> Result<FiberParams, Render
 /// `model = "deon14"` material at the default resolution (manifest → plan → tables::compute →
 /// build_flut). Returns the file bytes and the resolution (θi × φ nodes).
 pub fn bake_deon14_table(p: &FiberParams) -> Result<(AlignedBytes, (usize, usize)), RenderError> {
-    let s = p.sigma_a.0;
-    let text = format!(
-        "[[material]]\nname = \"deon14_table\"\nmodel = \"deon14\"\neta = {:?}\nbeta = {:?}\nalpha = {:?}\nsigma_a = [{:?}, {:?}, {:?}]\n",
-        p.eta,
-        p.beta,
-        p.alpha.to_degrees(),
-        s[0],
-        s[1],
-        s[2]
-    );
-    let bake_err = |e: &dyn std::fmt::Display| RenderError::Bake(e.to_string());
-    let manifest = Manifest::parse(&text, "<render>").map_err(|e| bake_err(&e))?;
-    let jobs = plan(&manifest, &text, "<render>").map_err(|e| bake_err(&e))?;
-    let job = &jobs[0];
+    let d = crate::bake::plan::DEFAULT_LOBE_RESOLUTION;
+    let bytes = crate::bake::inline::model_table(
+        ModelKind::Deon14,
+        p,
+        crate::bake::inline::TableForm::Lobe,
+        d.theta_i,
+        d.phi,
+        0,
+    )
+    .map_err(RenderError::Bake)?;
     // The manifest takes alpha in degrees: check that the round trip kept the parameters.
-    let b = &job.base;
+    let lut = Lut::from_bytes(bytes.as_bytes())
+        .map_err(|e| RenderError::Bake(format!("the baked table does not load: {e}")))?;
+    let b = table_params(&lut.materials()[0].meta().params, Path::new("<render>"))?;
     let close = |a: f64, c: f64| (a - c).abs() <= 1e-12 * c.abs().max(1.0);
     if !(close(b.eta, p.eta)
         && close(b.beta, p.beta)
@@ -265,22 +259,7 @@ pub fn bake_deon14_table(p: &FiberParams) -> Result<(AlignedBytes, (usize, usize
             "planned parameters {b:?} differ from {p:?}"
         )));
     }
-    let ResolutionChoice::Fixed { theta_i, phi, .. } = job.resolution else {
-        return Err(RenderError::Bake(
-            "expected a fixed default resolution".into(),
-        ));
-    };
-    let table = compute(
-        job,
-        Res {
-            theta_i,
-            phi,
-            theta_o: 0,
-        },
-    )
-    .map_err(|e| bake_err(&e))?;
-    let bytes = build_flut(&table, "render").map_err(|e| bake_err(&e))?;
-    Ok((bytes, (theta_i, phi)))
+    Ok((bytes, (d.theta_i, d.phi)))
 }
 
 /// The camera, shared by both views, for a `width` × `height` image.

@@ -29,6 +29,20 @@ pub fn model_at(kind: ModelKind, base: &FiberParams) -> Result<Box<dyn FiberMode
     build(kind, &p, ModelOptions::default())
 }
 
+/// `kind` at a material whose source is `source`: the source model itself with the
+/// material's own parameters, any other model through [`model_at`].
+pub fn contender(
+    kind: ModelKind,
+    source: Option<ModelKind>,
+    base: &FiberParams,
+) -> Result<Box<dyn FiberModel>, ModelError> {
+    if source == Some(kind) {
+        build(kind, base, ModelOptions::default())
+    } else {
+        model_at(kind, base)
+    }
+}
+
 /// Mean-of-RGB S per lobe of a model, the closure [`super::histcmp::bin_average`] takes.
 pub fn model_values(m: &dyn FiberModel) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + '_ {
     move |a| {

@@ -5,7 +5,7 @@ use fiberlut::{Angles, FiberParams, Lobe, Material, Query};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::compare::{lobe_error, model_at, model_values};
+use super::compare::{contender, lobe_error, model_at, model_values};
 use super::histcmp::{
     bin_average, bin_moments, mc_values, select, z_scores, BinValues, McError, ZScores,
 };
@@ -166,7 +166,9 @@ pub enum SectionError {
     },
 }
 
-fn table_values<'a>(m: &'a Material<'a>) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + 'a {
+/// Mean-of-RGB S per lobe of a table (the residual of dropped lobes counted as `res`), the
+/// closure [`bin_average`] takes.
+pub fn table_values<'a>(m: &'a Material<'a>) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + 'a {
     move |a| {
         let e = m.eval(
             &Query::FULL,
@@ -202,22 +204,14 @@ pub fn section(
         Source::Analytic(k) => (k.name().to_string(), k),
         Source::Mc => ("mc".to_string(), ModelKind::Deon14),
     };
-    let analytic: Box<dyn FiberModel> = match job.source {
-        Source::Analytic(k) => {
-            crate::model::registry::build(k, &base, Default::default()).map_err(model_err)?
-        }
-        Source::Mc => model_at(ModelKind::Deon14, &base).map_err(model_err)?,
+    let source = match job.source {
+        Source::Analytic(k) => Some(k),
+        Source::Mc => None,
     };
+    let analytic = contender(analytic_kind, source, &base).map_err(model_err)?;
     let models: Vec<(ModelKind, Box<dyn FiberModel>)> = MODELS
         .iter()
-        .map(|&k| {
-            let m = if k == analytic_kind {
-                crate::model::registry::build(k, &base, Default::default())
-            } else {
-                model_at(k, &base)
-            };
-            m.map(|m| (k, m))
-        })
+        .map(|&k| contender(k, source, &base).map(|m| (k, m)))
         .collect::<Result<_, _>>()
         .map_err(model_err)?;
 

@@ -9,7 +9,6 @@ use std::time::Instant;
 use fiberlut::{Angles, Lut, Query};
 use serde::Serialize;
 
-use super::compare::model_at;
 use super::histcmp::{bin_average, mc_values, relative_l2, select};
 use super::material::MODELS;
 use crate::bake::manifest::Representation;
@@ -189,12 +188,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
         let runs: Vec<HeldOut> = (0..4u64)
             .map(|k| held_out_error_n(&j, bytes.as_bytes(), 0x5eed + k, cfg.held_out_points))
             .collect();
-        let f = |a: &Angles<f64>| -> [f64; 4] {
-            let e = m.eval(&q, a.theta_i as f32, a.theta_o as f32, a.phi as f32);
-            let mut v: [f64; 4] = core::array::from_fn(|p| e.lobes[p].mean() as f64);
-            v[3] += e.isotropic.mean() as f64;
-            v
-        };
+        let f = super::material::table_values(m);
         points.push(ParetoPoint {
             kind: match repr {
                 Representation::Lobe => "lobe",
@@ -211,11 +205,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
     }
 
     for k in MODELS {
-        let m: Box<dyn FiberModel> = if k == kind {
-            crate::model::registry::build(k, &job.base, Default::default())?
-        } else {
-            model_at(k, &job.base)?
-        };
+        let m: Box<dyn FiberModel> = super::compare::contender(k, Some(kind), &job.base)?;
         // Fewer points for the analytic models (tens of µs per call); every point has a new
         // θi, so no per-θi cache helps: this is their cost in a renderer.
         let n = (pts.len() / 8).max(64);

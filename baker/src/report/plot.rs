@@ -219,17 +219,13 @@ pub fn widths(path: &Path, w: &Widths, title: &str) -> Result<(), PlotError> {
         let (top, body) = root.split_vertically(36);
         top.titled(title, ("sans-serif", 18)).map_err(err)?;
         let areas = body.split_evenly((3, 2));
-        let whos: Vec<String> = {
-            let mut v: Vec<String> = w.curves.iter().map(|c| c.who.clone()).collect();
-            v.dedup();
-            let mut u = Vec::new();
-            for x in v {
-                if !u.contains(&x) {
-                    u.push(x);
-                }
+        // One colour per contender, in order of first appearance.
+        let mut whos: Vec<&str> = Vec::new();
+        for c in &w.curves {
+            if !whos.contains(&c.who.as_str()) {
+                whos.push(&c.who);
             }
-            u
-        };
+        }
         for (li, lobe) in ["r", "tt", "trt"].iter().enumerate() {
             for col in 0..2 {
                 let area = &areas[2 * li + col];
