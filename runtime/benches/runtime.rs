@@ -1,14 +1,26 @@
 //! Runtime benchmarks (harness = false): `cargo bench -p fiberlut --bench runtime`.
 //!
-//! Each figure is the median over 21 batches of the time per call; inputs are precomputed
-//! pseudo-random (θi, θo, φ, u) so the loop measures the call, not the generator.
+//! Every figure is a ratio against the f32 Chiang et al. 2016 near-field reference
+//! (benches/reference/chiang16.rs) measured in the same run: the cases are timed in
+//! interleaved rounds (each round times every case once over the same 4096 precomputed
+//! pseudo-random inputs), and each case reports its median over the rounds. The lobe-form
+//! cases run on the shipped default tables (luts/default/*.flut); the dense case on a
+//! 32 θi × 32 θo × 33 φ table built here from analytic lobes. The load average is printed
+//! first (`uptime`'s figures, from /proc/loadavg).
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec};
 use fiberlut::format::Provenance;
-use fiberlut::{Lut, Query, Rgb};
+use fiberlut::{AlignedBytes, Lut, Material, Query, Rgb};
+
+#[path = "reference/chiang16.rs"]
+mod chiang16;
+use chiang16::Chiang16Ref;
+
+const N: usize = 4096;
+const ROUNDS: usize = 21;
 
 struct Rng(u64);
 impl Rng {
@@ -21,7 +33,7 @@ impl Rng {
     }
 }
 
-/// Seed-like R/TT/TRT/residual lobes (β = 0.1, α = 2°).
+/// Seed-like R/TT/TRT/residual lobes (β = 0.1, α = 2°) for the dense table.
 fn lobes(ti: f64, phi: f64) -> [LobeNode; 4] {
     let (beta, a) = (0.1f64, -(2f64.to_radians()));
     let c2 = (phi / 2.0).cos();
@@ -51,47 +63,36 @@ fn lobes(ti: f64, phi: f64) -> [LobeNode; 4] {
     ]
 }
 
-fn median_ns(iters: usize, mut f: impl FnMut() -> f32) -> f64 {
-    let mut t = Vec::new();
-    let mut sink = 0.0f32;
-    for _ in 0..21 {
-        let s = Instant::now();
-        for _ in 0..iters {
-            sink += f();
-        }
-        t.push(s.elapsed().as_nanos() as f64 / iters as f64);
-    }
-    black_box(sink);
-    t.sort_by(f64::total_cmp);
-    t[10]
+/// One timed case: a closure that makes N calls and returns a sink value.
+struct Case<'a> {
+    name: String,
+    run: Box<dyn FnMut() -> f32 + 'a>,
+    ns: Vec<f64>,
 }
 
-fn main() {
-    let prov = Provenance {
-        baker: "bench".into(),
-        input_hash: String::new(),
-    };
-    let spec = MaterialSpec::new("bench", "seed-like");
-    let mut b = LutBuilder::new(prov.clone());
-    b.add_lobe_material(&spec, |p| lobes(p.theta_i, p.phi))
-        .unwrap();
-    let lobe_file = b.to_aligned().unwrap();
-    let mut b = LutBuilder::new(prov);
-    b.add_dense_material(&spec, |p| {
-        lobes(p.theta_i, p.phi)
-            .map(|l| l.n * fiberlut::longitudinal::mc(p.theta_o, l.theta_cone, l.v.max(1e-10)))
-    })
-    .unwrap();
-    let dense_file = b.to_aligned().unwrap();
+fn case<'a>(name: impl Into<String>, run: impl FnMut() -> f32 + 'a) -> Case<'a> {
+    Case {
+        name: name.into(),
+        run: Box::new(run),
+        ns: Vec::new(),
+    }
+}
 
-    let lut = Lut::from_bytes(lobe_file.as_bytes()).unwrap();
-    let dlut = Lut::from_bytes(dense_file.as_bytes()).unwrap();
-    let (m, d) = (&lut.materials()[0], &dlut.materials()[0]);
-    let q = Query::FULL;
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
 
-    let n = 4096;
+fn load(name: &str) -> AlignedBytes {
+    let path = format!("{}/../luts/default/{name}.flut", env!("CARGO_MANIFEST_DIR"));
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    AlignedBytes::copy_from(&bytes)
+}
+
+/// Inputs: θi, θo uniform in sin, φ uniform, three sampling numbers.
+fn inputs() -> Vec<[f32; 7]> {
     let mut r = Rng(1);
-    let pts: Vec<[f32; 6]> = (0..n)
+    (0..N)
         .map(|_| {
             [
                 (2.0 * r.f32() - 1.0).asin(),
@@ -100,58 +101,177 @@ fn main() {
                 r.f32(),
                 r.f32(),
                 r.f32(),
+                r.f32(),
             ]
         })
-        .collect();
-    let mut i = 0usize;
-    let mut next = || {
-        i = (i + 1) % n;
-        pts[i]
-    };
+        .collect()
+}
 
-    println!("fiberlut runtime benchmarks (median of 21 batches)");
+fn lobe_cases<'a>(cases: &mut Vec<Case<'a>>, tag: &str, m: &'a Material<'a>, pts: &'a [[f32; 7]]) {
+    let q = Query::FULL;
+    cases.push(case(format!("{tag} eval"), move || {
+        let mut s = 0.0;
+        for p in pts {
+            s += m.eval(&q, p[0], p[1], p[2]).total.0[0];
+        }
+        s
+    }));
+    cases.push(case(format!("{tag} pdf"), move || {
+        let mut s = 0.0;
+        for p in pts {
+            s += m.pdf(&q, p[0], p[1], p[2]);
+        }
+        s
+    }));
+    cases.push(case(format!("{tag} sample"), move || {
+        let mut s = 0.0;
+        for p in pts {
+            s += m
+                .sample(&q, p[0], [p[3], p[4], p[5]])
+                .map_or(0.0, |x| x.weight.0[0]);
+        }
+        s
+    }));
+}
+
+fn main() {
+    let loadavg = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "table bytes, lobe form, default resolution (4 lobes x 32 theta_i x 33 phi x 5 ch, f16): {}",
-        m.table_bytes()
+        "fiberlut runtime benchmarks: median of {ROUNDS} interleaved rounds of {N} calls, load average {}",
+        loadavg.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
     );
-    println!("file bytes, lobe form: {}", lut.file_len());
+
+    // Reference: a pool of 1024 near-field instances at random offsets h, brown hair.
+    let mut r = Rng(7);
+    let pool: Vec<Chiang16Ref> = (0..1024)
+        .map(|_| {
+            Chiang16Ref::new(
+                1.98 * r.f32() - 0.99,
+                1.55,
+                [0.42, 0.75, 1.5],
+                0.3,
+                0.3,
+                2f32.to_radians(),
+            )
+        })
+        .collect();
+    let pts = inputs();
+
+    let shipped = ["blonde", "dark_brown", "light_fur", "red"];
+    let files: Vec<AlignedBytes> = shipped.iter().map(|n| load(n)).collect();
+    let luts: Vec<Lut> = files
+        .iter()
+        .map(|f| Lut::from_bytes(f.as_bytes()).unwrap())
+        .collect();
+
+    let prov = Provenance {
+        baker: "bench".into(),
+        input_hash: String::new(),
+    };
+    let mut spec = MaterialSpec::new("bench", "seed-like");
+    spec.theta_i.nodes = 32;
+    spec.theta_o_nodes = 32;
+    spec.phi_nodes = 33;
+    let mut b = LutBuilder::new(prov);
+    b.add_dense_material(&spec, |p| {
+        lobes(p.theta_i, p.phi)
+            .map(|l| l.n * fiberlut::longitudinal::mc(p.theta_o, l.theta_cone, l.v.max(1e-10)))
+    })
+    .unwrap();
+    let dense_file = b.to_aligned().unwrap();
+    let dlut = Lut::from_bytes(dense_file.as_bytes()).unwrap();
+    let d = &dlut.materials()[0];
+
+    let mut cases: Vec<Case> = Vec::new();
+    let (pool, pts) = (&pool, &pts[..]);
+    cases.push(case("reference Chiang16 f32 eval", move || {
+        let mut s = 0.0;
+        for (i, p) in pts.iter().enumerate() {
+            s += pool[i & 1023].eval(p[0], p[1], p[2])[0];
+        }
+        s
+    }));
+    cases.push(case("reference Chiang16 f32 sample", move || {
+        let mut s = 0.0;
+        for (i, p) in pts.iter().enumerate() {
+            s += pool[i & 1023]
+                .sample(p[0], [p[3], p[4], p[5], p[6]])
+                .map_or(0.0, |x| {
+                    x.f[0] / x.pdf.max(1e-30) + 1e-9 * (x.theta_l + x.phi)
+                });
+        }
+        s
+    }));
+    for (name, lut) in shipped.iter().zip(&luts) {
+        lobe_cases(
+            &mut cases,
+            &format!("lobe {name}"),
+            &lut.materials()[0],
+            pts,
+        );
+    }
+    let q = Query::FULL;
+    cases.push(case("dense 32x32x33 eval", move || {
+        let mut s = 0.0;
+        for p in pts {
+            s += d.eval(&q, p[0], p[1], p[2]).total.0[0];
+        }
+        s
+    }));
+    cases.push(case("dense 32x32x33 sample", move || {
+        let mut s = 0.0;
+        for p in pts {
+            s += d
+                .sample(&q, p[0], [p[3], p[4], p[5]])
+                .map_or(0.0, |x| x.weight.0[0]);
+        }
+        s
+    }));
+
+    let mut sink = 0.0f32;
+    for _ in 0..ROUNDS {
+        for c in cases.iter_mut() {
+            let t = Instant::now();
+            sink += (c.run)();
+            c.ns.push(t.elapsed().as_nanos() as f64 / N as f64);
+        }
+    }
+    black_box(sink);
+
+    let meds: Vec<f64> = cases.iter_mut().map(|c| median(&mut c.ns)).collect();
+    let (ref_eval, ref_sample) = (meds[0], meds[1]);
+    println!("{:<34} {:>10} {:>16}", "case", "ns/call", "ref / case");
+    for (c, &t) in cases.iter().zip(&meds) {
+        let reference = if c.name.ends_with("sample") {
+            ref_sample
+        } else {
+            ref_eval
+        };
+        let against = if c.name.ends_with("sample") {
+            "x (ref sample)"
+        } else {
+            "x (ref eval)"
+        };
+        println!(
+            "{:<34} {:>10.1} {:>8.2} {against}",
+            c.name,
+            t,
+            reference / t
+        );
+    }
+
+    let t0 = Instant::now();
+    let reps = 50;
+    for _ in 0..reps {
+        black_box(Lut::from_bytes(files[0].as_bytes()).unwrap().file_len());
+    }
     println!(
-        "table bytes, dense form, default resolution (4 x 32 x 32 x 33 x 3 ch, f16): {}",
+        "load blonde.flut (checks + derived tables): {:.1} us",
+        t0.elapsed().as_secs_f64() * 1e6 / reps as f64
+    );
+    println!(
+        "table bytes: lobe blonde {}, dense {}",
+        luts[0].materials()[0].table_bytes(),
         d.table_bytes()
     );
-    let t = median_ns(20_000, || {
-        let p = next();
-        m.eval(&q, p[0], p[1], p[2]).total.0[0]
-    });
-    println!("lobe eval (all lobes, RGB):   {t:8.1} ns/call");
-    let t = median_ns(20_000, || {
-        let p = next();
-        m.pdf(&q, p[0], p[1], p[2])
-    });
-    println!("lobe pdf:                     {t:8.1} ns/call");
-    let t = median_ns(20_000, || {
-        let p = next();
-        m.sample(&q, p[0], [p[3], p[4], p[5]])
-            .map_or(0.0, |s| s.weight.0[0])
-    });
-    println!("lobe sample (incl. eval+pdf): {t:8.1} ns/call");
-    let t = median_ns(20_000, || {
-        let p = next();
-        d.eval(&q, p[0], p[1], p[2]).total.0[0]
-    });
-    println!("dense eval (all lobes, RGB):  {t:8.1} ns/call");
-    let t = median_ns(20_000, || {
-        let p = next();
-        d.sample(&q, p[0], [p[3], p[4], p[5]])
-            .map_or(0.0, |s| s.weight.0[0])
-    });
-    println!("dense sample:                 {t:8.1} ns/call");
-    let t = median_ns(200, || {
-        Lut::from_bytes(lobe_file.as_bytes()).unwrap().file_len() as f32
-    });
-    println!("load lobe file (checks+derive): {:8.1} us", t / 1000.0);
-    let t = median_ns(20, || {
-        Lut::from_bytes(dense_file.as_bytes()).unwrap().file_len() as f32
-    });
-    println!("load dense file (checks+derive): {:8.1} us", t / 1000.0);
 }

@@ -1,0 +1,78 @@
+//! Instruction-count probe for the runtime's hot paths, run under callgrind by
+//! runtime/tools/icount_gate.sh (docs/runtime-speed.md, "Instruction-count gate").
+//!
+//! `cargo run --release -p fiberlut --example icount -- luts/default/blonde.flut` evaluates,
+//! computes the pdf of and samples the first material of the table at 1000 fixed
+//! pseudo-random configurations, each loop in its own never-inlined function so that
+//! callgrind can count the instructions of exactly that loop (`--toggle-collect`).
+
+use std::hint::black_box;
+
+use fiberlut::{AlignedBytes, Lut, Material, Query};
+
+/// Calls per counted loop.
+pub const CALLS: usize = 1000;
+
+fn inputs() -> Vec<[f32; 6]> {
+    let mut s = 0x1234_5678_9abc_def0u64;
+    let mut f = || {
+        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 40) as f32 / 16_777_216.0
+    };
+    (0..CALLS)
+        .map(|_| {
+            let pi = std::f32::consts::PI;
+            [
+                (2.0 * f() - 1.0).asin(),
+                (2.0 * f() - 1.0).asin(),
+                pi * (2.0 * f() - 1.0),
+                f(),
+                f(),
+                f(),
+            ]
+        })
+        .collect()
+}
+
+#[inline(never)]
+fn icount_eval(m: &Material, pts: &[[f32; 6]]) -> f32 {
+    let q = Query::FULL;
+    pts.iter()
+        .map(|p| m.eval(&q, p[0], p[1], p[2]).total.0[1])
+        .sum()
+}
+
+#[inline(never)]
+fn icount_pdf(m: &Material, pts: &[[f32; 6]]) -> f32 {
+    let q = Query::FULL;
+    pts.iter().map(|p| m.pdf(&q, p[0], p[1], p[2])).sum()
+}
+
+#[inline(never)]
+fn icount_sample(m: &Material, pts: &[[f32; 6]]) -> f32 {
+    let q = Query::FULL;
+    pts.iter()
+        .map(|p| {
+            m.sample(&q, p[0], [p[3], p[4], p[5]])
+                .map_or(0.0, |s| s.weight.0[1])
+        })
+        .sum()
+}
+
+fn main() {
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "luts/default/blonde.flut".into());
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let file = AlignedBytes::copy_from(&bytes);
+    let lut = Lut::from_bytes(file.as_bytes()).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let m = &lut.materials()[0];
+    let pts = inputs();
+    let e = icount_eval(black_box(m), black_box(&pts));
+    let p = icount_pdf(black_box(m), black_box(&pts));
+    let s = icount_sample(black_box(m), black_box(&pts));
+    println!("{path}: {CALLS} calls each; sums eval {e:e} pdf {p:e} sample {s:e}");
+}
