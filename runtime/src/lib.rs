@@ -22,11 +22,13 @@ pub mod bessel;
 pub mod builder;
 #[allow(clippy::nonminimal_bool)] // pre-existing code, kept verbatim
 pub mod conventions;
+pub mod distrib;
 pub mod format;
 pub mod longitudinal;
 pub mod lut;
 #[cfg(feature = "mmap")]
 pub mod mmap;
+pub mod query;
 pub mod real;
 
 pub use aligned::{Aligned64, AlignedBytes};
@@ -34,5 +36,6 @@ pub use conventions::{
     angles_from_world, wrap_angle, Angles, FiberParams, InvalidInput, Lobe, LobeMask, Rgb,
 };
 pub use format::{LoadError, Representation};
-pub use lut::{Albedo, Eval, LobeShape, Lod, Lut, Material, Query, Sample, WorldSample};
+pub use lut::{Directions, Lut, Material};
+pub use query::{Albedo, Eval, LobeShape, Lod, Query, Sample, WorldSample};
 pub use real::Real;

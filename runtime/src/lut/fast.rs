@@ -1,0 +1,142 @@
+//! Branch-free f32 elementary functions for the evaluation hot path, on the argument ranges
+//! the runtime needs. Plain arithmetic and bit operations (no calls, no tables), so they
+//! inline, and loops over them vectorize. Accuracy is stated per function and checked
+//! against libm in the tests below; every bound is far below the table's own error.
+
+/// sin x and cos x for |x| ≤ π/2 (the angles of the fiber frame): Taylor polynomials in x²
+/// to x¹¹ and x¹² evaluated by Horner's rule; truncation error below x¹³/13! ≤ 5.7e-8 and
+/// x¹⁴/14! ≤ 6.4e-9 at the ends of the range, so both agree with libm to within a few ulp
+/// of 1 (absolute) and sin keeps its relative accuracy near 0.
+#[inline(always)]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    let x2 = x * x;
+    let s = x
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0
+                    + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0 + x2 * (-1.0 / 39_916_800.0))))));
+    let c = 1.0
+        + x2 * (-0.5
+            + x2 * (1.0 / 24.0
+                + x2 * (-1.0 / 720.0
+                    + x2 * (1.0 / 40_320.0
+                        + x2 * (-1.0 / 3_628_800.0 + x2 * (1.0 / 479_001_600.0))))));
+    (s, c)
+}
+
+/// sin x for |x| ≤ π/2 (see [`sin_cos`]).
+#[inline(always)]
+pub fn sin(x: f32) -> f32 {
+    sin_cos(x).0
+}
+
+/// cos x for |x| ≤ π/2 (see [`sin_cos`]).
+#[inline(always)]
+pub fn cos(x: f32) -> f32 {
+    sin_cos(x).1
+}
+
+/// e^x for x ≤ 88 (every exponent of M_c is ≤ 0): x = n ln 2 + r with n = round(x / ln 2)
+/// and |r| ≤ ln 2 / 2 (Cody–Waite, ln 2 split in two parts so n ln 2 is exact), e^r by its
+/// Taylor polynomial to r⁷ (truncation ≤ 0.347⁸/8! = 5e-9), and 2ⁿ assembled in the exponent
+/// bits. Relative error about 2 ulp. Below −87.3 (where e^x < 2⁻¹²⁶) it returns 0, and NaN
+/// gives 0.
+#[inline(always)]
+pub fn exp(x: f32) -> f32 {
+    const LOG2_E: f32 = core::f32::consts::LOG2_E;
+    const LN2_HI: f32 = 0.693_145_75; // 0x3f317200: exact in 16 bits, so n·LN2_HI is exact
+    const LN2_LO: f32 = 1.428_606_8e-6; // ln 2 − LN2_HI
+    const MAGIC: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer
+                                     // The ordered comparison is false for NaN, which then takes the zero branch below.
+    let in_range = x > -87.3;
+    let x = if x < 88.0 { x } else { 88.0 };
+    let x = if in_range { x } else { 0.0 };
+    let nf = (x * LOG2_E + MAGIC) - MAGIC;
+    let r = (x - nf * LN2_HI) - nf * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0
+                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    // nf ∈ [−126, 127], so the biased exponent is in [1, 254].
+    let scale = f32::from_bits((((nf as i32) + 127) as u32) << 23);
+    if in_range {
+        p * scale
+    } else {
+        0.0
+    }
+}
+
+/// 1 − e^{−x} for x ≥ 0 without cancellation: below x = 0.35 its alternating Taylor series
+/// x − x²/2 + … to x⁸ (truncation ≤ 0.35⁹/9! = 2.2e-10 relative), above 1 − [`exp`]`(−x)`
+/// (there e^{−x} ≤ 0.71, so the difference loses under 2 bits).
+#[inline(always)]
+pub fn one_minus_exp_neg(x: f32) -> f32 {
+    let series = x
+        * (1.0
+            - x * (0.5
+                - x * (1.0 / 6.0
+                    - x * (1.0 / 24.0
+                        - x * (1.0 / 120.0
+                            - x * (1.0 / 720.0 - x * (1.0 / 5040.0 - x * (1.0 / 40_320.0))))))));
+    if x < 0.35 {
+        series
+    } else {
+        1.0 - exp(-x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_cos_match_libm() {
+        let mut worst = (0.0f64, 0.0f64);
+        for k in -10_000..=10_000 {
+            let x = k as f32 * (core::f32::consts::FRAC_PI_2 / 10_000.0);
+            let (s, c) = sin_cos(x);
+            let (es, ec) = (libm::sin(x as f64), libm::cos(x as f64));
+            let ds = (s as f64 - es).abs() / es.abs().max(1e-30);
+            let dc = (c as f64 - ec).abs();
+            worst = (
+                worst.0.max(if x == 0.0 { 0.0 } else { ds }),
+                worst.1.max(dc),
+            );
+        }
+        assert!(worst.0 < 3e-7 && worst.1 < 2e-7, "{worst:?}");
+    }
+
+    #[test]
+    fn exp_matches_libm() {
+        let mut worst = 0.0f64;
+        // Below x ≈ −87 the results are subnormal and lose relative precision (irrelevant
+        // for M_c, where such values are 40 orders below the peak).
+        for k in -85_000..=87_900 {
+            let x = k as f32 * 1e-3;
+            let e = libm::exp(x as f64);
+            let r = (exp(x) as f64 - e).abs() / e;
+            if r > 4e-7 {
+                panic!("x {x}: {} vs {e}", exp(x));
+            }
+            worst = worst.max(r);
+        }
+        assert!(worst < 4e-7, "{worst}");
+        assert_eq!(exp(-100.0), 0.0);
+        assert_eq!(exp(f32::NEG_INFINITY), 0.0);
+        assert_eq!(exp(f32::NAN), 0.0);
+        assert!(exp(1000.0).is_finite());
+    }
+
+    #[test]
+    fn one_minus_exp_neg_matches_libm() {
+        let mut worst = 0.0f64;
+        for k in 0..=40_000 {
+            let x = (k as f32 * 1e-3).max(1e-12) * if k < 100 { 1e-6 } else { 1.0 };
+            let e = -libm::expm1(-(x as f64));
+            worst = worst.max((one_minus_exp_neg(x) as f64 - e).abs() / e);
+        }
+        assert!(worst < 4e-7, "{worst}");
+    }
+}

@@ -1,0 +1,408 @@
+//! Loaded tables: zero-copy views, evaluation, exact importance sampling and LOD
+//! (docs/runtime.md).
+//!
+//! # Interpolation, and why sampling is exact
+//!
+//! Call the *outer* axes the extra parameter axes and θi, and let w_k(θi, params) be the
+//! multilinear weights of the (at most 16) surrounding outer nodes k. Every representation
+//! interpolates S as a **mixture** of node functions,
+//!
+//!   S_p(θi, θo, φ) = Σ_k w_k · S_{p,k}(θo, φ),
+//!
+//! except that the lobe form interpolates the longitudinal parameters (θcone, σ = √v) rather
+//! than values: S_p = N_p(θi, φ) · M_c(θo | θcone_p(θi, φ), v_p(θi, φ)) with N_p = Σ_k w_k
+//! N_{p,k}(φ) (piecewise linear in φ) and θcone, σ multilinear in (outer axes, φ). Because
+//! M_c is normalized for every (θcone, v), the albedo of lobe p is exactly
+//! Σ_k w_k A_{p,k}, A_{p,k} = ∫_{−π}^{π} N_{p,k} dφ, so the sampler
+//!
+//! 1. picks (p, k) with probability w_k Ā_{p,k} / Σ (Ā = mean over RGB),
+//! 2. draws |φ| from the piecewise-linear N̄_{p,k} exactly, and its sign with probability ½,
+//! 3. draws θo from M_c(· | θcone_p(θi, φ), v_p(θi, φ)) exactly ([`crate::longitudinal::sample`]),
+//!
+//! has density Σ_p N̄_p M_c / Σ_p Ā_p = S̄ / Ā per steradian: the same S that `eval` returns,
+//! so value/pdf equals the interpolated albedo for every sample. The dense form samples the
+//! piecewise-bilinear S̄_{p,k}(sin θo, φ) of the chosen node exactly (marginal in sin θo, which
+//! is piecewise linear, then the conditional in φ, also piecewise linear).
+
+use alloc::vec::Vec;
+
+use half::f16;
+
+use crate::conventions::{wrap_angle, Lobe, LobeMask, Rgb};
+use crate::format::{LoadError, MaterialMeta, Metadata, Representation, MAX_PARAM_AXES};
+pub use crate::query::{Albedo, Eval, LobeShape, Lod, Query, Sample, WorldSample};
+use crate::real::Real;
+
+mod batch;
+mod dense;
+mod fast;
+mod grid;
+mod load;
+mod lobe;
+mod world;
+
+/// The GPU texture layout of a material (docs/engines.md).
+pub mod gpu_layout;
+
+pub use batch::Directions;
+
+use grid::{Corners, Data, Elem, Grid, Point, HALF_PI};
+
+const PI: f32 = core::f32::consts::PI;
+const INV_4PI: f32 = 1.0 / (4.0 * core::f32::consts::PI);
+/// Bounds of the stored lobe width σ = √v (the builder writes √v with v clamped to
+/// [V_MIN, SIGMA_MAX²]; 0 is accepted, M_c clamps v to V_MIN).
+const SIGMA_RANGE: (f32, f32) = (0.0, crate::format::SIGMA_MAX as f32);
+const MAX_CORNERS: usize = 1 << (MAX_PARAM_AXES + 1);
+
+/// Run a method generic over the stored element type and colour channel count with the
+/// material's own: one branch per call, and straight-line record reads inside.
+macro_rules! dispatch {
+    ($self:ident, $f:ident, $($arg:expr),*) => {
+        match $self.data {
+            $crate::lut::grid::Data::F16(d) if $self.nc == 3 => {
+                $self.$f::<::half::f16, 3>(d, $($arg),*)
+            }
+            $crate::lut::grid::Data::F16(d) => $self.$f::<::half::f16, 1>(d, $($arg),*),
+            $crate::lut::grid::Data::F32(d) if $self.nc == 3 => $self.$f::<f32, 3>(d, $($arg),*),
+            $crate::lut::grid::Data::F32(d) => $self.$f::<f32, 1>(d, $($arg),*),
+        }
+    };
+}
+pub(crate) use dispatch;
+
+/// One material of a loaded table.
+#[derive(Clone, Debug)]
+pub struct Material<'a> {
+    meta: MaterialMeta,
+    repr: Representation,
+    data: Data<'a>,
+    /// Stored lobes, in slot order.
+    slot_lobe: [Lobe; 4],
+    n_slots: usize,
+    outer: [Grid; MAX_PARAM_AXES + 1],
+    n_outer_axes: usize,
+    n_outer: usize,
+    theta_o: Grid,
+    phi: Grid,
+    mirror: bool,
+    /// Colour channels per record (1 grey, 3 RGB) and values per record.
+    nc: usize,
+    rec_len: usize,
+    /// RGB albedo per (slot, outer node).
+    node_albedo: Vec<Rgb>,
+    /// Mean-channel albedo per (slot, outer node): the mixture weights of the sampler.
+    node_weight: Vec<f32>,
+    /// Lobe form: cumulative ∫₀^φj N̄ dφ per (slot, outer, j). Dense form: per (slot, outer,
+    /// sin θo node i, j) cumulative ∫₀^φj S̄(x_i, φ) dφ.
+    cdf: Vec<f32>,
+    /// Dense form: cumulative ∫ over sin θo cells of the row integrals, per (slot, outer, i).
+    xcdf: Vec<f32>,
+}
+
+/// A loaded `.flut` file: metadata plus in-place views of its arrays.
+#[derive(Clone, Debug)]
+pub struct Lut<'a> {
+    metadata: Metadata,
+    materials: Vec<Material<'a>>,
+    file_len: usize,
+}
+
+impl<'a> Lut<'a> {
+    pub fn metadata(&self) -> &Metadata {
+        &self.metadata
+    }
+
+    pub fn materials(&self) -> &[Material<'a>] {
+        &self.materials
+    }
+
+    /// The first material with this name.
+    pub fn material(&self, name: &str) -> Option<&Material<'a>> {
+        self.materials.iter().find(|m| m.meta.name == name)
+    }
+
+    /// Size of the file in bytes.
+    pub fn file_len(&self) -> usize {
+        self.file_len
+    }
+}
+
+#[inline]
+fn mean3(a: f32, b: f32, c: f32) -> f32 {
+    (a + b + c) * (1.0 / 3.0)
+}
+
+/// Bounds of the uniform numbers the sampler uses (see [`Material::sample`]).
+const U_LO: f32 = f32::EPSILON / 2.0;
+const U_HI: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// The lobe-choice number rescaled to the chosen component, `offset / w`, kept in
+/// [U_LO, U_HI] like the input numbers: at u₀ = 1 − 2⁻²⁴ the quotient rounded to 1.0 and put a
+/// dense sample at θo = 90°, where S = 0, so `sample` returned None (found by
+/// baker/tests/properties.rs).
+#[inline]
+fn rescaled(offset: f32, w: f32) -> f32 {
+    (offset / w).clamp_to(U_LO, U_HI)
+}
+
+fn invalid(material: usize, what: &'static str) -> LoadError {
+    LoadError::Invalid { material, what }
+}
+
+impl<'a> Material<'a> {
+    /// The material's metadata (name, model, parameters, axes, lobes, array).
+    pub fn meta(&self) -> &MaterialMeta {
+        &self.meta
+    }
+
+    pub fn name(&self) -> &str {
+        &self.meta.name
+    }
+
+    pub fn representation(&self) -> Representation {
+        self.repr
+    }
+
+    /// The stored lobes.
+    pub fn lobes(&self) -> LobeMask {
+        let mut m = LobeMask::NONE;
+        for &l in &self.slot_lobe[..self.n_slots] {
+            m = m.with(l);
+        }
+        m
+    }
+
+    /// The material's stored array, element by element in file order (widened to f32, which
+    /// is exact for f16), for exporters that re-emit the very values of the file.
+    pub fn stored_values(&self) -> impl Iterator<Item = f32> + '_ {
+        (0..self.data.len()).map(|i| self.data.get(i))
+    }
+
+    /// Bytes of this material's array in the file.
+    pub fn table_bytes(&self) -> usize {
+        self.meta.array.len as usize * self.meta.array.dtype.size()
+    }
+
+    #[inline]
+    fn slot_albedo(&self, s: usize, c: &Corners) -> Rgb {
+        let mut a = Rgb::zero();
+        for k in 0..c.n {
+            if c.w[k] != 0.0 {
+                a += self.node_albedo[s * self.n_outer + c.idx[k] as usize] * c.w[k];
+            }
+        }
+        a
+    }
+
+    #[inline]
+    fn slot_weight(&self, s: usize, c: &Corners) -> f32 {
+        let mut a = 0.0;
+        for k in 0..c.n {
+            a += self.node_weight[s * self.n_outer + c.idx[k] as usize] * c.w[k];
+        }
+        a
+    }
+
+    /// S and the sampling density at a point.
+    #[inline]
+    fn eval_point(&self, lod: &Lod, p: &Point) -> (Eval, f32) {
+        dispatch!(self, eval_in, lod, p)
+    }
+
+    #[inline(always)]
+    fn eval_in<E: Elem, const NC: usize>(&self, data: &[E], lod: &Lod, p: &Point) -> (Eval, f32) {
+        match self.repr {
+            Representation::Lobe => self.eval_lobe::<E, NC>(data, lod, p),
+            Representation::Dense => self.eval_dense::<E, NC>(data, lod, p),
+        }
+    }
+
+    /// S(θi → θo, φ) per lobe and in total (1/sr). Angles in radians; φ is wrapped and
+    /// folded (S is even in φ). θi outside the table's range is clamped to it. Non-finite
+    /// input gives zero.
+    pub fn eval(&self, q: &Query, theta_i: f32, theta_o: f32, phi: f32) -> Eval {
+        match self.point(q, theta_i, theta_o, phi) {
+            Some(p) => self.eval_point(&q.lod, &p).0,
+            None => Eval::default(),
+        }
+    }
+
+    /// The density per steradian with which [`Material::sample`] produces (θo, φ):
+    /// mean-channel S / mean-channel albedo.
+    pub fn pdf(&self, q: &Query, theta_i: f32, theta_o: f32, phi: f32) -> f32 {
+        match self.point(q, theta_i, theta_o, phi) {
+            Some(p) => self.eval_point(&q.lod, &p).1,
+            None => 0.0,
+        }
+    }
+
+    /// Directional albedo ∫ S dωo at θi (exact for the interpolated table).
+    pub fn albedo(&self, q: &Query, theta_i: f32) -> Albedo {
+        let mut a = Albedo::default();
+        let Some(p) = self.point(q, theta_i, 0.0, 0.0) else {
+            return a;
+        };
+        for s in 0..self.n_slots {
+            let lobe = self.slot_lobe[s];
+            let v = self.slot_albedo(s, &p.corners);
+            if q.lod.lobes.contains(lobe) {
+                a.lobes[lobe.index()] = v;
+            } else {
+                a.isotropic += v;
+            }
+            a.total += v;
+        }
+        a
+    }
+
+    /// Draw ωo with density ∝ the mean channel of S. `u` are three independent uniform
+    /// numbers in [0, 1). `None` when the albedo (under the LOD) is zero or the input is not
+    /// finite.
+    pub fn sample(&self, q: &Query, theta_i: f32, u: [f32; 3]) -> Option<Sample> {
+        dispatch!(self, sample_in, q, theta_i, u)
+    }
+
+    #[inline(always)]
+    fn sample_in<E: Elem, const NC: usize>(
+        &self,
+        data: &[E],
+        q: &Query,
+        theta_i: f32,
+        u: [f32; 3],
+    ) -> Option<Sample> {
+        if !theta_i.is_finite() || !u.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        // u is clamped to [2⁻²⁴, 1 − 2⁻²⁴]. The top end keeps every inverse CDF inside its
+        // last interval. The bottom end: u = 0 exactly (probability 2⁻²⁴ per number from a
+        // 24-bit generator) put the sample at the very edge of a component's support, where
+        // the density can be exactly zero (the far pole of a narrow M_c, φ = 0 of a lobe
+        // that vanishes there, θo = ±90° of a dense table), and `sample` then returned None
+        // although the albedo is positive (found by baker/tests/properties.rs). Moving
+        // [0, 2⁻²⁴) to 2⁻²⁴ changes the sampled distribution by at most 2⁻²⁴ in measure.
+        let u = u.map(|x| x.clamp_to(U_LO, U_HI));
+        let mut ti = theta_i.clamp_to(-HALF_PI, HALF_PI);
+        let flip = self.mirror && ti < 0.0;
+        if flip {
+            ti = -ti;
+        }
+        let c = self.corners(q.params, ti);
+        let lod = &q.lod;
+        // Mixture weights: kept (slot, node) pairs, then the isotropic residual.
+        let mut total = 0.0f32;
+        let mut dropped = 0.0f32;
+        for s in 0..self.n_slots {
+            let w = self.slot_weight(s, &c);
+            if lod.lobes.contains(self.slot_lobe[s]) {
+                total += w;
+            } else {
+                dropped += w;
+            }
+        }
+        let all = total + dropped;
+        if !(all > 0.0) {
+            return None;
+        }
+        let target = u[0] * all;
+        let mut acc = 0.0f32;
+        let mut choice: Option<(usize, usize, f32)> = None;
+        let mut last: Option<(usize, usize, f32, f32)> = None;
+        'outer: for s in 0..self.n_slots {
+            if !lod.lobes.contains(self.slot_lobe[s]) {
+                continue;
+            }
+            for k in 0..c.n {
+                let w = c.w[k] * self.node_weight[s * self.n_outer + c.idx[k] as usize];
+                if !(w > 0.0) {
+                    continue;
+                }
+                if target < acc + w {
+                    choice = Some((s, c.idx[k] as usize, rescaled(target - acc, w)));
+                    break 'outer;
+                }
+                last = Some((s, c.idx[k] as usize, acc, w));
+                acc += w;
+            }
+        }
+        if choice.is_none() && !(dropped > 0.0) {
+            // Rounding at the top end: take the last positive component.
+            if let Some((s, k, a, w)) = last {
+                choice = Some((s, k, rescaled(target - a, w)));
+            }
+        }
+        let (mut to, phi, lobe) = match choice {
+            None => {
+                // Isotropic residual: uniform on the sphere.
+                let x = 2.0 * u[1] - 1.0;
+                (x.safe_asin(), PI * (2.0 * u[2] - 1.0), None)
+            }
+            Some((s, k, ur)) => {
+                let sk = s * self.n_outer + k;
+                let (phi_abs, to) = match self.repr {
+                    Representation::Lobe => {
+                        self.sample_lobe::<E, NC>(data, sk, s, &c, ur, u[1], u[2], lod)
+                    }
+                    Representation::Dense => self.sample_dense::<E, NC>(data, sk, ur, u[1]),
+                };
+                let sign_u = if self.repr == Representation::Lobe {
+                    // sample_lobe consumed ur's low part; the sign comes from it too.
+                    ur
+                } else {
+                    u[2]
+                };
+                let phi = if sign_u < 0.5 { -phi_abs } else { phi_abs };
+                (to, phi, Some(self.slot_lobe[s]))
+            }
+        };
+        if flip {
+            to = -to;
+        }
+        let p = self.point(q, theta_i, to, phi)?;
+        let (e, pdf) = self.eval_in::<E, NC>(data, lod, &p);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        Some(Sample {
+            theta_o: to,
+            phi: wrap_angle(phi),
+            lobe,
+            pdf,
+            value: e.total,
+            weight: e.total * (1.0 / pdf),
+        })
+    }
+
+    /// Interpolated lobe parameters at (θi, φ) (lobe form; `None` for lobes that are not
+    /// stored or not in the LOD mask, and for every lobe of a dense table). `v` includes the
+    /// LOD blur. S_p = n · M_c(θo | theta_cone, v).
+    pub fn lobe_shapes(&self, q: &Query, theta_i: f32, phi: f32) -> [Option<LobeShape>; 4] {
+        let mut out = [None; 4];
+        if self.repr != Representation::Lobe {
+            return out;
+        }
+        let Some(p) = self.point(q, theta_i, 0.0, phi) else {
+            return out;
+        };
+        let flip = self.mirror && theta_i < 0.0;
+        let b2 = q.lod.blur2();
+        for s in 0..self.n_slots {
+            let lobe = self.slot_lobe[s];
+            if !q.lod.lobes.contains(lobe) {
+                continue;
+            }
+            let r = match self.data {
+                Data::F16(d) if self.nc == 3 => self.record::<f16, 3>(d, s, &p.corners, p.pj, p.pt),
+                Data::F16(d) => self.record::<f16, 1>(d, s, &p.corners, p.pj, p.pt),
+                Data::F32(d) if self.nc == 3 => self.record::<f32, 3>(d, s, &p.corners, p.pj, p.pt),
+                Data::F32(d) => self.record::<f32, 1>(d, s, &p.corners, p.pj, p.pt),
+            };
+            out[lobe.index()] = Some(LobeShape {
+                n: Rgb([r[0], r[1], r[2]]),
+                theta_cone: if flip { -r[3] } else { r[3] },
+                v: r[4] * r[4] + b2,
+            });
+        }
+        out
+    }
+}
