@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec};
 use fiberlut::format::Provenance;
-use fiberlut::{AlignedBytes, Lut, Material, Query, Rgb};
+use fiberlut::{AlignedBytes, Directions, Lut, Material, Query, Rgb};
 
 #[path = "reference/chiang16.rs"]
 mod chiang16;
@@ -156,6 +156,7 @@ fn main() {
         })
         .collect();
     let pts = inputs();
+    let soa: Vec<Vec<f32>> = (0..6).map(|c| pts.iter().map(|p| p[c]).collect()).collect();
 
     let shipped = ["blonde", "dark_brown", "light_fur", "red"];
     let files: Vec<AlignedBytes> = shipped.iter().map(|n| load(n)).collect();
@@ -210,6 +211,35 @@ fn main() {
             pts,
         );
     }
+    // Batch API on the first shipped table, the same inputs as SoA slices.
+    let soa = &soa;
+    let m0 = &luts[0].materials()[0];
+    let bname = shipped[0];
+    cases.push(case(format!("lobe {bname} eval_batch"), move || {
+        let mut out = vec![Rgb::zero(); N];
+        let d = Directions {
+            theta_i: &soa[0],
+            theta_o: &soa[1],
+            phi: &soa[2],
+        };
+        m0.eval_batch(&Query::FULL, d, &mut out);
+        out.iter().map(|x| x.0[0]).sum()
+    }));
+    cases.push(case(format!("lobe {bname} pdf_batch"), move || {
+        let mut out = vec![0.0f32; N];
+        let d = Directions {
+            theta_i: &soa[0],
+            theta_o: &soa[1],
+            phi: &soa[2],
+        };
+        m0.pdf_batch(&Query::FULL, d, &mut out);
+        out.iter().sum()
+    }));
+    cases.push(case(format!("lobe {bname} sample_batch"), move || {
+        let mut out = vec![None; N];
+        m0.sample_batch(&Query::FULL, &soa[0], [&soa[3], &soa[4], &soa[5]], &mut out);
+        out.iter().map(|x| x.map_or(0.0, |s| s.weight.0[0])).sum()
+    }));
     let q = Query::FULL;
     cases.push(case("dense 32x32x33 eval", move || {
         let mut s = 0.0;
@@ -242,12 +272,9 @@ fn main() {
     let (ref_eval, ref_sample) = (meds[0], meds[1]);
     println!("{:<34} {:>10} {:>16}", "case", "ns/call", "ref / case");
     for (c, &t) in cases.iter().zip(&meds) {
-        let reference = if c.name.ends_with("sample") {
-            ref_sample
-        } else {
-            ref_eval
-        };
-        let against = if c.name.ends_with("sample") {
+        let is_sample = c.name.ends_with("sample") || c.name.ends_with("sample_batch");
+        let reference = if is_sample { ref_sample } else { ref_eval };
+        let against = if is_sample {
             "x (ref sample)"
         } else {
             "x (ref eval)"

@@ -10,6 +10,11 @@ use std::hint::black_box;
 
 use fiberlut::{AlignedBytes, Lut, Material, Query};
 
+#[path = "../benches/reference/chiang16.rs"]
+#[allow(dead_code)]
+mod chiang16;
+use chiang16::Chiang16Ref;
+
 /// Calls per counted loop.
 pub const CALLS: usize = 1000;
 
@@ -62,6 +67,26 @@ fn icount_sample(m: &Material, pts: &[[f32; 6]]) -> f32 {
         .sum()
 }
 
+#[inline(never)]
+fn icount_ref_eval(pool: &[Chiang16Ref], pts: &[[f32; 6]]) -> f32 {
+    pts.iter()
+        .enumerate()
+        .map(|(i, p)| pool[i % pool.len()].eval(p[0], p[1], p[2])[1])
+        .sum()
+}
+
+#[inline(never)]
+fn icount_ref_sample(pool: &[Chiang16Ref], pts: &[[f32; 6]]) -> f32 {
+    pts.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            pool[i % pool.len()]
+                .sample(p[0], [p[3], p[4], p[5], p[2] / std::f32::consts::TAU + 0.5])
+                .map_or(0.0, |s| s.f[1] / s.pdf.max(1e-30))
+        })
+        .sum()
+}
+
 fn main() {
     let path = std::env::args()
         .nth(1)
@@ -74,5 +99,15 @@ fn main() {
     let e = icount_eval(black_box(m), black_box(&pts));
     let p = icount_pdf(black_box(m), black_box(&pts));
     let s = icount_sample(black_box(m), black_box(&pts));
+    // The speed reference (benches/reference/chiang16.rs): brown hair at 64 offsets h.
+    let pool: Vec<Chiang16Ref> = (0..64)
+        .map(|i| {
+            let h = -0.99 + 1.98 * (i as f32 + 0.5) / 64.0;
+            Chiang16Ref::new(h, 1.55, [0.42, 0.75, 1.5], 0.3, 0.3, 2f32.to_radians())
+        })
+        .collect();
+    let re = icount_ref_eval(black_box(&pool), black_box(&pts));
+    let rs = icount_ref_sample(black_box(&pool), black_box(&pts));
+    println!("reference sums eval {re:e} sample {rs:e}");
     println!("{path}: {CALLS} calls each; sums eval {e:e} pdf {p:e} sample {s:e}");
 }

@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use fiberlut::{Directions, Lod, LobeMask, Lut, Material, Query, Rgb};
+use fiberlut::{Directions, LobeMask, Lod, Lut, Material, Query, Rgb};
 
 fn inputs(n: usize, seed: u64) -> [Vec<f32>; 6] {
     let mut r = Rng(seed);
@@ -48,7 +48,11 @@ fn check(m: &Material, q: &Query, n: usize) {
     assert_eq!(m.sample_batch(q, &ti, [&u0, &u1, &u2], &mut s), n);
     for k in 0..n {
         let one = m.eval(q, ti[k], to[k], phi[k]).total;
-        assert_eq!(e[k].0.map(f32::to_bits), one.0.map(f32::to_bits), "eval {k}");
+        assert_eq!(
+            e[k].0.map(f32::to_bits),
+            one.0.map(f32::to_bits),
+            "eval {k}"
+        );
         let one = m.pdf(q, ti[k], to[k], phi[k]);
         assert_eq!(p[k].to_bits(), one.to_bits(), "pdf {k}");
         let one = m.sample(q, ti[k], [u0[k], u1[k], u2[k]]);

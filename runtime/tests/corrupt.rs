@@ -1,4 +1,4 @@
-//! The corrupted-file suite (issue 7, item 4): every case must give a `LoadError` whose
+//! The corrupted-file suite: every case must give a `LoadError` whose
 //! message names the problem, and none may panic. format.rs holds the original truncation,
 //! bit-flip and hostile-edit tests; this file checks that each error *names* its cause, adds
 //! absurd declared sizes, a future version and wrong magic with valid checksums, and prints

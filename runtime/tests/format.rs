@@ -272,8 +272,8 @@ fn multi_material_file() {
         fiberlut::Representation::Dense
     );
     let one = lut.material("one").unwrap();
-    // 4 lobes × 64 θi × 65 φ × 5 channels × 2 bytes: 166,400 bytes, above the 64 KiB goal
-    // of the runtime issue (docs/performance.md reports the trade-off with accuracy).
+    // 4 lobes × 64 θi × 65 φ × 5 channels × 2 bytes: 166,400 bytes (docs/performance.md
+    // reports the trade-off of size with accuracy).
     assert_eq!(one.table_bytes(), 4 * 64 * 65 * 5 * 2);
     eprintln!(
         "default lobe-form material: {} bytes of table, file {} bytes",

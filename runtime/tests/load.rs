@@ -1,4 +1,4 @@
-//! Load test (issue 7, item 6): one shared table evaluated and sampled from 2 threads at once
+//! Load test: one shared table evaluated and sampled from 2 threads at once
 //! gives bit-identical results to 1 thread. The runtime is `Sync` with no interior mutability
 //! on the hot path, so this must hold exactly. The CI-sized run makes 10⁶ calls; the 10⁸-call
 //! run is `#[ignore]`d (`cargo test --release -p fiberlut --test load -- --ignored`).

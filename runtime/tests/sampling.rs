@@ -1,5 +1,5 @@
-//! Exactness, χ², furnace, consistency and LOD checks of the runtime sampler
-//! (peer-tests.md §2g on the baked table).
+//! Exactness, χ², furnace, consistency and LOD checks of the runtime sampler on baked
+//! tables (the test plan is in docs/runtime.md, "Tests").
 
 mod common;
 

@@ -9,7 +9,9 @@
 # instructions executed inside that path's loop (--toggle-collect), and compares the
 # instructions per call with runtime/tools/icount_budget.txt. Instruction counts do not
 # depend on the machine's load or clock, so the gate holds on any x86-64 machine with
-# valgrind; the 10% headroom absorbs compiler-version differences.
+# valgrind; the 10% headroom absorbs compiler-version differences. It also counts the f32
+# Chiang 2016 reference of the benchmarks (benches/reference/chiang16.rs) and prints the
+# instruction ratios reference / table (not gated).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mode="${1:-check}"
@@ -22,7 +24,7 @@ bin="${CARGO_TARGET_DIR:-target}/release/examples/icount"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 declare -A measured
-for f in eval pdf sample; do
+for f in eval pdf sample ref_eval ref_sample; do
   valgrind --tool=callgrind --callgrind-out-file="$tmp/$f.out" --collect-atstart=no \
     --toggle-collect="*icount_$f*" "$bin" "$table" >"$tmp/$f.log" 2>&1 \
     || { cat "$tmp/$f.log" >&2; exit 2; }
@@ -50,4 +52,5 @@ for f in eval pdf sample; do
     echo "icount gate: $f ${measured[$f]} instructions/call (budget $b)"
   fi
 done
+echo "icount ratio (reference eval / table): eval $(awk -v a="${measured[ref_eval]}" -v b="${measured[eval]}" 'BEGIN{printf "%.2f", a/b}')x, pdf $(awk -v a="${measured[ref_eval]}" -v b="${measured[pdf]}" 'BEGIN{printf "%.2f", a/b}')x; (reference sample / table sample) $(awk -v a="${measured[ref_sample]}" -v b="${measured[sample]}" 'BEGIN{printf "%.2f", a/b}')x (reference: eval ${measured[ref_eval]}, sample ${measured[ref_sample]} instructions/call)"
 exit $status

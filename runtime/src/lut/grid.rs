@@ -184,6 +184,22 @@ impl Material<'_> {
             n: 1,
             theta_i,
         };
+        if self.n_outer_axes == 1 {
+            // θi only (no parameter axes): the two corners directly (the general loop gives
+            // the same weights, 1·(1 − t) and 1·t).
+            let g = &self.outer[0];
+            let (i, t) = g.locate(theta_i);
+            if g.n > 1 {
+                c.idx[0] = i as u32;
+                c.w[0] = 1.0 - t;
+                c.idx[1] = i as u32 + 1;
+                c.w[1] = t;
+                c.n = 2;
+            } else {
+                c.w[0] = 1.0;
+            }
+            return c;
+        }
         c.w[0] = 1.0;
         for a in 0..self.n_outer_axes {
             let g = &self.outer[a];

@@ -89,10 +89,16 @@ impl Material<'_> {
             }
             let base = ((s * self.n_outer + c.idx[k] as usize) * nphi + pj) * rl;
             // Nodes j and j + 1 are adjacent: one slice, one bounds check.
-            let rec = &data[base..base + 2 * rl];
+            let src = &data[base..base + 2 * rl];
+            // Widen both records first: a straight loop of constant length that the compiler
+            // vectorizes (integer lanes), then the interpolation.
+            let mut rec = [0.0f32; 10];
+            for (d, x) in rec.iter_mut().zip(src) {
+                *d = x.widen();
+            }
             let (w0, w1) = (w * (1.0 - pt), w * pt);
             for ch in 0..rl {
-                acc[ch] += w0 * rec[ch].widen() + w1 * rec[rl + ch].widen();
+                acc[ch] += w0 * rec[ch] + w1 * rec[rl + ch];
             }
         }
         let mut r = if NC == 3 {

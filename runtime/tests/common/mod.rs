@@ -30,7 +30,9 @@ impl Rng {
     }
 }
 
-/// The seed's analytic lobes (physics.md §2.5.1 for R; TT/TRT forward/back lobes with
+/// Analytic test lobes (R: the cone of a tilted specular reflection, sin θcone = −(sin θi −
+/// 2 sin a (cos(φ/2) cos a cos θi + sin a sin θi)), a = −α, with Schlick Fresnel and
+/// variance 2β² cos²(φ/2); TT/TRT forward/back lobes with
 /// first-order tilt shifts; an isotropic-ish residual). Angles in radians.
 #[derive(Clone, Copy, Debug)]
 pub struct TestModel {
