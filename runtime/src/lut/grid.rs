@@ -25,10 +25,11 @@ pub(super) const HALF_PI: f32 = core::f32::consts::FRAC_PI_2;
 pub fn widen_f16(h: u16) -> f32 {
     let sign = ((h & 0x8000) as u32) << 16;
     let em = (h & 0x7fff) as u32;
-    let normal = f32::from_bits((em << 13) + (112 << 23));
-    let sub = f32::from_bits((em << 13) + (113 << 23)) - f32::from_bits(113 << 23);
-    let v = if em < 0x0400 { sub } else { normal };
-    f32::from_bits(v.to_bits() | sign)
+    let normal = (em << 13) + (112 << 23);
+    let sub = (f32::from_bits((em << 13) + (113 << 23)) - f32::from_bits(113 << 23)).to_bits();
+    // All ones for subnormals and zero (exponent field 0), else all zeros: a bitwise select.
+    let is_sub = ((em < 0x0400) as u32).wrapping_neg();
+    f32::from_bits((sub & is_sub) | (normal & !is_sub) | sign)
 }
 
 /// A stored element type (f16 or f32) and its widening to f32.
