@@ -8,7 +8,7 @@
 
 use std::hint::black_box;
 
-use fiberlut::{AlignedBytes, Lut, Material, Query};
+use fiberlut::{AlignedBytes, Directions, Lut, Material, Query, Rgb};
 
 #[path = "../benches/reference/chiang16.rs"]
 #[allow(dead_code)]
@@ -68,6 +68,18 @@ fn icount_sample(m: &Material, pts: &[[f32; 6]]) -> f32 {
 }
 
 #[inline(never)]
+fn icount_eval_batch(m: &Material, soa: &[Vec<f32>]) -> f32 {
+    let mut out = vec![Rgb::zero(); soa[0].len()];
+    let d = Directions {
+        theta_i: &soa[0],
+        theta_o: &soa[1],
+        phi: &soa[2],
+    };
+    m.eval_batch(&Query::FULL, d, &mut out);
+    out.iter().map(|x| x.0[1]).sum()
+}
+
+#[inline(never)]
 fn icount_ref_eval(pool: &[Chiang16Ref], pts: &[[f32; 6]]) -> f32 {
     pts.iter()
         .enumerate()
@@ -99,6 +111,9 @@ fn main() {
     let e = icount_eval(black_box(m), black_box(&pts));
     let p = icount_pdf(black_box(m), black_box(&pts));
     let s = icount_sample(black_box(m), black_box(&pts));
+    let soa: Vec<Vec<f32>> = (0..3).map(|c| pts.iter().map(|p| p[c]).collect()).collect();
+    let b = icount_eval_batch(black_box(m), black_box(&soa));
+    assert_eq!(b.to_bits(), e.to_bits(), "eval_batch differs from eval");
     // The speed reference (benches/reference/chiang16.rs): brown hair at 64 offsets h.
     let pool: Vec<Chiang16Ref> = (0..64)
         .map(|i| {

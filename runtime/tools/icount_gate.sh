@@ -24,9 +24,9 @@ bin="${CARGO_TARGET_DIR:-target}/release/examples/icount"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 declare -A measured
-for f in eval pdf sample ref_eval ref_sample; do
+for f in eval pdf sample eval_batch ref_eval ref_sample; do
   valgrind --tool=callgrind --callgrind-out-file="$tmp/$f.out" --collect-atstart=no \
-    --toggle-collect="*icount_$f*" "$bin" "$table" >"$tmp/$f.log" 2>&1 \
+    --toggle-collect="*::icount_$f" "$bin" "$table" >"$tmp/$f.log" 2>&1 \
     || { cat "$tmp/$f.log" >&2; exit 2; }
   ir=$(awk '/^(summary|totals):/ {print $2; exit}' "$tmp/$f.out")
   [ -n "$ir" ] && [ "$ir" -gt 0 ] || { echo "icount gate: no count for $f" >&2; exit 2; }
@@ -52,5 +52,5 @@ for f in eval pdf sample; do
     echo "icount gate: $f ${measured[$f]} instructions/call (budget $b)"
   fi
 done
-echo "icount ratio (reference eval / table): eval $(awk -v a="${measured[ref_eval]}" -v b="${measured[eval]}" 'BEGIN{printf "%.2f", a/b}')x, pdf $(awk -v a="${measured[ref_eval]}" -v b="${measured[pdf]}" 'BEGIN{printf "%.2f", a/b}')x; (reference sample / table sample) $(awk -v a="${measured[ref_sample]}" -v b="${measured[sample]}" 'BEGIN{printf "%.2f", a/b}')x (reference: eval ${measured[ref_eval]}, sample ${measured[ref_sample]} instructions/call)"
+echo "icount ratio (reference eval / table): eval $(awk -v a="${measured[ref_eval]}" -v b="${measured[eval]}" 'BEGIN{printf "%.2f", a/b}')x, pdf $(awk -v a="${measured[ref_eval]}" -v b="${measured[pdf]}" 'BEGIN{printf "%.2f", a/b}')x; (reference sample / table sample) $(awk -v a="${measured[ref_sample]}" -v b="${measured[sample]}" 'BEGIN{printf "%.2f", a/b}')x (reference: eval ${measured[ref_eval]}, sample ${measured[ref_sample]} instructions/call; eval_batch ${measured[eval_batch]} per entry)"
 exit $status
