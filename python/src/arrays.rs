@@ -102,7 +102,8 @@ impl<T: Copy> Shared<T> {
 /// [−bound, bound].
 pub fn first_bad(xs: &[f32], bound: Option<f32>) -> Option<(usize, f32)> {
     xs.iter().copied().enumerate().find(|&(_, x)| match bound {
-        Some(b) => !(x.abs() <= b),
+        // NaN fails both comparisons, so it is reported too.
+        Some(b) => x.is_nan() || x.abs() > b,
         None => !x.is_finite(),
     })
 }

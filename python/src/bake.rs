@@ -49,7 +49,10 @@ pub fn bake(
 pub fn read_exr<'py>(
     py: Python<'py>,
     path: PathBuf,
-) -> PyResult<(String, Vec<(String, usize, usize, Vec<(String, Bound<'py, PyBytes>)>)>)> {
+) -> PyResult<(
+    String,
+    Vec<(String, usize, usize, Vec<(String, Bound<'py, PyBytes>)>)>,
+)> {
     let bytes = std::fs::read(&path)
         .map_err(|e| PyOSError::new_err(format!("cannot read {}: {e}", path.display())))?;
     let f = py
@@ -59,10 +62,7 @@ pub fn read_exr<'py>(
     for p in f.parts {
         let mut chans = Vec::new();
         for (name, v) in p.channels {
-            let raw: Vec<u8> = v
-                .iter()
-                .flat_map(|h| h.to_f32().to_le_bytes())
-                .collect();
+            let raw: Vec<u8> = v.iter().flat_map(|h| h.to_f32().to_le_bytes()).collect();
             chans.push((name, PyBytes::new(py, &raw)));
         }
         parts.push((p.name, p.width, p.height, chans));

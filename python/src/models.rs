@@ -109,11 +109,35 @@ pub fn model_eval(
     // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
     let (ti, to, phi, ol, ot) = unsafe {
         (
-            In { addr: ti.0, len: ti.1 }.slice(),
-            In { addr: to.0, len: to.1 }.slice(),
-            In { addr: phi.0, len: phi.1 }.slice(),
-            Shared::of(Out { addr: out.0, len: 12 * n }.f32()),
-            Shared::of(Out { addr: out.1, len: 3 * n }.f32()),
+            In {
+                addr: ti.0,
+                len: ti.1,
+            }
+            .slice(),
+            In {
+                addr: to.0,
+                len: to.1,
+            }
+            .slice(),
+            In {
+                addr: phi.0,
+                len: phi.1,
+            }
+            .slice(),
+            Shared::of(
+                Out {
+                    addr: out.0,
+                    len: 12 * n,
+                }
+                .f32(),
+            ),
+            Shared::of(
+                Out {
+                    addr: out.1,
+                    len: 3 * n,
+                }
+                .f32(),
+            ),
         )
     };
     if ti.len() != n || to.len() != n || phi.len() != n {
@@ -137,12 +161,12 @@ pub fn model_eval(
                 // SAFETY: one task per index; outputs sized 12n and 3n.
                 unsafe {
                     for l in Lobe::ALL {
-                        for c in 0..3 {
-                            ol.set(i * 12 + l.index() * 3 + c, s.lobe(l).value.0[c] as f32);
+                        for (c, x) in s.lobe(l).value.0.iter().enumerate() {
+                            ol.set(i * 12 + l.index() * 3 + c, *x as f32);
                         }
                     }
-                    for c in 0..3 {
-                        ot.set(i * 3 + c, t.0[c] as f32);
+                    for (c, x) in t.0.iter().enumerate() {
+                        ot.set(i * 3 + c, *x as f32);
                     }
                 }
             }

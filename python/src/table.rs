@@ -76,13 +76,13 @@ fn put(
     // n×3 and n×3.
     unsafe {
         for (p, v) in lobes.iter().enumerate() {
-            for c in 0..3 {
-                o.0.set(i * 12 + p * 3 + c, v.0[c]);
+            for (c, x) in v.0.iter().enumerate() {
+                o.0.set(i * 12 + p * 3 + c, *x);
             }
         }
-        for c in 0..3 {
-            o.1.set(i * 3 + c, iso.0[c]);
-            o.2.set(i * 3 + c, total.0[c]);
+        for (c, (a, b)) in iso.0.iter().zip(total.0.iter()).enumerate() {
+            o.1.set(i * 3 + c, *a);
+            o.2.set(i * 3 + c, *b);
         }
     }
 }
@@ -170,9 +170,21 @@ impl Table {
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
         let (ti, to, phi) = unsafe {
             (
-                In { addr: ti.0, len: ti.1 }.slice(),
-                In { addr: to.0, len: to.1 }.slice(),
-                In { addr: phi.0, len: phi.1 }.slice(),
+                In {
+                    addr: ti.0,
+                    len: ti.1,
+                }
+                .slice(),
+                In {
+                    addr: to.0,
+                    len: to.1,
+                }
+                .slice(),
+                In {
+                    addr: phi.0,
+                    len: phi.1,
+                }
+                .slice(),
             )
         };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
@@ -212,9 +224,21 @@ impl Table {
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
         let (ti, to, phi) = unsafe {
             (
-                In { addr: ti.0, len: ti.1 }.slice(),
-                In { addr: to.0, len: to.1 }.slice(),
-                In { addr: phi.0, len: phi.1 }.slice(),
+                In {
+                    addr: ti.0,
+                    len: ti.1,
+                }
+                .slice(),
+                In {
+                    addr: to.0,
+                    len: to.1,
+                }
+                .slice(),
+                In {
+                    addr: phi.0,
+                    len: phi.1,
+                }
+                .slice(),
             )
         };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
@@ -236,6 +260,7 @@ impl Table {
     }
 
     /// The sampling density (1/sr) at n (θi, θo, φ).
+    #[allow(clippy::too_many_arguments)]
     fn pdf(
         &self,
         py: Python<'_>,
@@ -250,9 +275,21 @@ impl Table {
         // SAFETY: the wrapper's contract.
         let (ti, to, phi, o) = unsafe {
             (
-                In { addr: ti.0, len: ti.1 }.slice(),
-                In { addr: to.0, len: to.1 }.slice(),
-                In { addr: phi.0, len: phi.1 }.slice(),
+                In {
+                    addr: ti.0,
+                    len: ti.1,
+                }
+                .slice(),
+                In {
+                    addr: to.0,
+                    len: to.1,
+                }
+                .slice(),
+                In {
+                    addr: phi.0,
+                    len: phi.1,
+                }
+                .slice(),
                 Out { addr: out, len: n }.f32(),
             )
         };
@@ -287,7 +324,13 @@ impl Table {
     ) -> PyResult<()> {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract.
-        let ti = unsafe { In { addr: ti.0, len: ti.1 }.slice() };
+        let ti = unsafe {
+            In {
+                addr: ti.0,
+                len: ti.1,
+            }
+            .slice()
+        };
         check_lens(n, &[ti.len()])?;
         check_theta("theta_i", ti)?;
         let o = unsafe { outs3(n, out) }?;
@@ -323,8 +366,16 @@ impl Table {
         // SAFETY: the wrapper's contract.
         let (ti, u) = unsafe {
             (
-                In { addr: ti.0, len: ti.1 }.slice(),
-                In { addr: u.0, len: u.1 }.slice(),
+                In {
+                    addr: ti.0,
+                    len: ti.1,
+                }
+                .slice(),
+                In {
+                    addr: u.0,
+                    len: u.1,
+                }
+                .slice(),
             )
         };
         check_lens(n, &[ti.len()])?;
@@ -334,12 +385,48 @@ impl Table {
         // SAFETY: the wrapper's contract.
         let (a, b, c, d, e, f) = unsafe {
             (
-                Shared::of(Out { addr: out.0, len: n }.f32()),
-                Shared::of(Out { addr: out.1, len: n }.f32()),
-                Shared::of(Out { addr: out.2, len: n }.f32()),
-                Shared::of(Out { addr: out.3, len: 3 * n }.f32()),
-                Shared::of(Out { addr: out.4, len: 3 * n }.f32()),
-                Shared::of(Out { addr: out.5, len: n }.i8()),
+                Shared::of(
+                    Out {
+                        addr: out.0,
+                        len: n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.1,
+                        len: n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.2,
+                        len: n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.3,
+                        len: 3 * n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.4,
+                        len: 3 * n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.5,
+                        len: n,
+                    }
+                    .i8(),
+                ),
             )
         };
         py.allow_threads(|| {
@@ -366,9 +453,9 @@ impl Table {
                         a.set(i, to);
                         b.set(i, phi);
                         c.set(i, pdf);
-                        for k in 0..3 {
-                            d.set(3 * i + k, value[k]);
-                            e.set(3 * i + k, weight[k]);
+                        for (k, (v, w)) in value.iter().zip(weight.iter()).enumerate() {
+                            d.set(3 * i + k, *v);
+                            e.set(3 * i + k, *w);
                         }
                         f.set(i, lobe);
                     }
@@ -462,17 +549,53 @@ impl Table {
         let (mat, params, lod) = self.select(&sel)?;
         let (u, wi, _) = unsafe { world_inputs(n, u, wi, None)? };
         // SAFETY: the wrapper's contract.
-        let rnd = unsafe { In { addr: rnd.0, len: rnd.1 }.slice() };
+        let rnd = unsafe {
+            In {
+                addr: rnd.0,
+                len: rnd.1,
+            }
+            .slice()
+        };
         check_lens(3 * n, &[rnd.len()])?;
         check_unit("u", rnd)?;
         // SAFETY: the wrapper's contract.
         let (a, c, d, e, f) = unsafe {
             (
-                Shared::of(Out { addr: out.0, len: 3 * n }.f32()),
-                Shared::of(Out { addr: out.1, len: n }.f32()),
-                Shared::of(Out { addr: out.2, len: 3 * n }.f32()),
-                Shared::of(Out { addr: out.3, len: 3 * n }.f32()),
-                Shared::of(Out { addr: out.4, len: n }.i8()),
+                Shared::of(
+                    Out {
+                        addr: out.0,
+                        len: 3 * n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.1,
+                        len: n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.2,
+                        len: 3 * n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.3,
+                        len: 3 * n,
+                    }
+                    .f32(),
+                ),
+                Shared::of(
+                    Out {
+                        addr: out.4,
+                        len: n,
+                    }
+                    .i8(),
+                ),
             )
         };
         py.allow_threads(|| {
@@ -496,10 +619,12 @@ impl Table {
                     // SAFETY: one task per index; outputs sized n and 3n.
                     unsafe {
                         c.set(i, pdf);
-                        for k in 0..3 {
-                            a.set(3 * i + k, wo[k]);
-                            d.set(3 * i + k, value[k]);
-                            e.set(3 * i + k, weight[k]);
+                        for (k, x) in wo.iter().enumerate() {
+                            a.set(3 * i + k, *x);
+                        }
+                        for (k, (v, w)) in value.iter().zip(weight.iter()).enumerate() {
+                            d.set(3 * i + k, *v);
+                            e.set(3 * i + k, *w);
                         }
                         f.set(i, lobe);
                     }
@@ -530,9 +655,27 @@ unsafe fn outs3(
     // SAFETY: the caller's contract.
     unsafe {
         Ok((
-            Shared::of(Out { addr: out.0, len: 12 * n }.f32()),
-            Shared::of(Out { addr: out.1, len: 3 * n }.f32()),
-            Shared::of(Out { addr: out.2, len: 3 * n }.f32()),
+            Shared::of(
+                Out {
+                    addr: out.0,
+                    len: 12 * n,
+                }
+                .f32(),
+            ),
+            Shared::of(
+                Out {
+                    addr: out.1,
+                    len: 3 * n,
+                }
+                .f32(),
+            ),
+            Shared::of(
+                Out {
+                    addr: out.2,
+                    len: 3 * n,
+                }
+                .f32(),
+            ),
         ))
     }
 }
@@ -552,9 +695,23 @@ unsafe fn world_inputs<'a>(
     // SAFETY: the caller's contract.
     let (u, wi, wo) = unsafe {
         (
-            In { addr: u.0, len: u.1 }.slice(),
-            In { addr: wi.0, len: wi.1 }.slice(),
-            wo.map(|w| In { addr: w.0, len: w.1 }.slice()),
+            In {
+                addr: u.0,
+                len: u.1,
+            }
+            .slice(),
+            In {
+                addr: wi.0,
+                len: wi.1,
+            }
+            .slice(),
+            wo.map(|w| {
+                In {
+                    addr: w.0,
+                    len: w.1,
+                }
+                .slice()
+            }),
         )
     };
     let mut lens = vec![u.len(), wi.len()];

@@ -102,4 +102,67 @@ def test_chiang16_model_matches_mitsuba_hair_far_field(name):
             continue
         err = rel_l1(ours.total[idx], finer[idx])
         print(f"{name} {lobe}: {idx.size} points, relative L1 {err:.2e} (h quadrature {quad:.1e})")
-        assert err < 1e-2, (name, lobe, err)
+        # Measured at most 1.8e-3 (TT of the default setting); f32 evaluation and Mitsuba's
+        # 10-term I0 series account for it. The bound leaves a factor of about 3.
+        assert err < 5e-3, (name, lobe, err)
+
+
+WHITE = """
+[output]
+dir = "out"
+formats = ["flut"]
+
+[[material]]
+name = "white"
+model = "deon14"
+beta = 0.2
+alpha = 2.0
+resolution = { theta_i = 16, phi = 17 }
+"""
+
+#: Two crossing B-spline fibers (x y z radius per control point, blank line between curves).
+CURVES = """-0.5 -1.2 0 0.05
+-0.3 -0.4 0.1 0.05
+-0.4 0.4 -0.1 0.05
+-0.5 1.2 0 0.05
+
+0.5 -1.2 0 0.05
+0.3 -0.4 -0.1 0.05
+0.4 0.4 0.1 0.05
+0.5 1.2 0 0.05
+"""
+
+
+def test_white_furnace_render(tmp_path):
+    """σa = 0 fibers under a uniform environment of radiance 1 render to 1 within the noise:
+    every pixel's expectation is 1 when the albedo is 1 at every θi."""
+    (tmp_path / "m.toml").write_text(WHITE)
+    fiberlut.bake(tmp_path / "m.toml", progress=False)
+    flut = tmp_path / "out" / "white.flut"
+    a = fiberlut.Table(flut).material().albedo(np.linspace(-1.5, 1.5, 61, dtype=F)).total
+    dev = float(np.abs(a - 1).max())
+    assert dev < 1e-3
+    (tmp_path / "curves.txt").write_text(CURVES)
+    mi.set_variant("llvm_ad_rgb")
+    fm.register()
+    scene = mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 64, "rr_depth": 64},
+        "sensor": {
+            "type": "perspective", "fov": 40,
+            "to_world": mi.ScalarTransform4f().look_at(origin=[0, 0, 5], target=[0, 0, 0], up=[0, 1, 0]),
+            "film": {"type": "hdrfilm", "width": 48, "height": 48, "rfilter": {"type": "box"}},
+            "sampler": {"type": "independent", "sample_count": 64},
+        },
+        "env": {"type": "constant", "radiance": {"type": "rgb", "value": 1.0}},
+        "hair": {"type": "bsplinecurve", "filename": str(tmp_path / "curves.txt"),
+                 "bsdf": {"type": "fiberlut", "filename": str(flut)}},
+    })
+    img = np.array(mi.render(scene))[..., :3]
+    # Pixels that missed the fibers are exactly 1, and so are many that hit them (a sample
+    # weight of 1.0 in f32); the fibers must at least show as noise somewhere.
+    assert (np.abs(img - 1).max(-1) > 0).sum() > 20
+    px = img.mean(-1).ravel()
+    se = px.std() / np.sqrt(px.size)
+    # 4 standard errors of the mean, plus the albedo's deviation from 1 over ~10 bounces.
+    assert abs(px.mean() - 1) < 4 * se + 10 * dev, (px.mean(), se, dev)
