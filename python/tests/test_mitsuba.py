@@ -16,6 +16,12 @@ import fiberlut.mitsuba as fm  # noqa: E402
 F = np.float32
 
 
+@pytest.fixture(autouse=True)
+def _in_tmp(tmp_path, monkeypatch):
+    """Mitsuba's χ² test writes chi2_data.py into the working folder when it rejects."""
+    monkeypatch.chdir(tmp_path)
+
+
 def _variant(name):
     mi.set_variant(name)
     fm.register()
