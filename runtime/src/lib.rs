@@ -28,6 +28,7 @@ pub mod lut;
 #[cfg(feature = "mmap")]
 pub mod mmap;
 pub mod real;
+pub mod shaders;
 
 pub use aligned::{Aligned64, AlignedBytes};
 pub use conventions::{
