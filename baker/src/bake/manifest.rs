@@ -74,6 +74,10 @@ pub enum Format {
     Exr,
     /// serde + bincode 2.0.1 of the same table data (cargo feature `bincode`).
     Bincode,
+    /// DDS (DX10 header) 2D-array textures and a JSON sidecar, for engines (docs/engines.md).
+    Dds,
+    /// KTX2 2D-array textures and a JSON sidecar, for engines (docs/engines.md).
+    Ktx2,
 }
 
 /// The source a material's tables are computed from.

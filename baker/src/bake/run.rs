@@ -566,6 +566,19 @@ fn write_outputs(
                 })?;
                 files.push(name);
             }
+            Format::Dds | Format::Ktx2 => {
+                let c = match f {
+                    Format::Dds => crate::io::texture::Container::Dds,
+                    _ => crate::io::texture::Container::Ktx2,
+                };
+                let names =
+                    crate::io::texture::write_table_textures(dir, &job.name, flut.as_bytes(), c)
+                        .map_err(|e| BakeError::Build {
+                            material: job.name.clone(),
+                            message: e.to_string(),
+                        })?;
+                files.extend(names);
+            }
             Format::Bincode => {
                 #[cfg(feature = "bincode")]
                 {
