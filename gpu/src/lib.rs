@@ -11,6 +11,8 @@
 //! * [`Evaluator`] runs the shader's compute entry points over a batch of points (tests,
 //!   benchmarks).
 
+pub mod translate;
+
 use std::num::NonZeroU64;
 
 use fiberlut::format::Dtype;
@@ -18,8 +20,18 @@ use fiberlut::lut::gpu_layout::{GpuTables, UNIFORM_WORDS};
 use fiberlut::{LobeMask, Lod, Material, Rgb};
 use wgpu::util::DeviceExt;
 
-/// The WGSL source of `runtime/shaders/fiberlut.wgsl`.
-pub const SHADER_SOURCE: &str = include_str!("../../runtime/shaders/fiberlut.wgsl");
+/// The WGSL source of the evaluator, `runtime/shaders/fiberlut.wgsl` ([`fiberlut::shaders::WGSL`]).
+pub const SHADER_SOURCE: &str = fiberlut::shaders::WGSL;
+
+/// The library part of [`SHADER_SOURCE`]: everything above its "Harness" line (types,
+/// bindings of group 0, `flut_eval`, `flut_eval_world`), which an engine pastes into its own
+/// shader; the harness's compute entry points and group-1 bindings are left out.
+pub fn library_source() -> &'static str {
+    match SHADER_SOURCE.find("// Harness:") {
+        Some(i) => &SHADER_SOURCE[..i],
+        None => SHADER_SOURCE,
+    }
+}
 
 /// Entry point writing every lobe, the residual and the total (6 × vec4 per point).
 pub const ENTRY_EVAL_ALL: &str = "flut_eval_all";
@@ -35,6 +47,8 @@ pub enum GpuError {
     Parse(String),
     #[error("fiberlut.wgsl does not validate: {0}")]
     Validate(String),
+    #[error("naga cannot translate fiberlut.wgsl to {0}")]
+    Translate(String),
     #[error(
         "no Vulkan adapter (install a Vulkan driver, e.g. Debian's mesa-vulkan-drivers for \
          the lavapipe CPU device): {0}"
@@ -87,6 +101,9 @@ impl Gpu {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("fiberlut"),
             required_limits: adapter.limits(),
+            // SPIR-V compiled from the generated GLSL/HLSL by glslang runs unchanged through
+            // wgpu's passthrough modules (gpu/tests/shaders.rs), where the adapter offers it.
+            required_features: adapter.features() & wgpu::Features::PASSTHROUGH_SHADERS,
             ..Default::default()
         }))
         .map_err(|e| GpuError::RequestDevice(e.to_string()))?;
@@ -388,11 +405,26 @@ pub struct PointBatch {
 }
 
 impl Evaluator {
+    /// The harness pipelines of [`SHADER_SOURCE`].
     pub fn new(device: &wgpu::Device) -> Evaluator {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("fiberlut.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
         });
+        Self::from_modules(
+            device,
+            (&module, ENTRY_EVAL_ALL),
+            (&module, ENTRY_EVAL_TOTAL),
+        )
+    }
+
+    /// The harness pipelines from other modules holding the two entry points (module, entry
+    /// point name), e.g. SPIR-V compiled from the generated GLSL, whose entry point is `main`.
+    pub fn from_modules(
+        device: &wgpu::Device,
+        all: (&wgpu::ShaderModule, &str),
+        total: (&wgpu::ShaderModule, &str),
+    ) -> Evaluator {
         let material_layout = material_bind_group_layout(device);
         let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
             binding,
@@ -426,19 +458,19 @@ impl Evaluator {
             bind_group_layouts: &[Some(&material_layout), Some(&harness_layout)],
             immediate_size: 0,
         });
-        let pipeline = |entry| {
+        let pipeline = |(module, entry): (&wgpu::ShaderModule, &str)| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
                 layout: Some(&layout),
-                module: &module,
+                module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             })
         };
         Evaluator {
-            all: pipeline(ENTRY_EVAL_ALL),
-            total: pipeline(ENTRY_EVAL_TOTAL),
+            all: pipeline(all),
+            total: pipeline(total),
             material_layout,
             harness_layout,
         }

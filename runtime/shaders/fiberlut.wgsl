@@ -54,7 +54,8 @@ struct FlutMaterial {
     mirror: u32,
     // P, the number of parameter-node combinations (product of the parameter axes' nodes).
     param_nodes: u32,
-    reserved0: u32,
+    // 1: `flut_table` has one channel (R16F texture files of a grey dense table), read as grey.
+    table_grey: u32,
     reserved1: u32,
     reserved2: u32,
     reserved3: vec4<u32>,
@@ -289,6 +290,9 @@ fn flut_dense_value(slot: u32, c: FlutCorners, x: FlutCell, phi: FlutCell) -> ve
         let e = textureLoad(flut_table, vec2<u32>(phi.i + 1u, x.i + 1u), layer, 0).xyz;
         r += w * (w00 * a + w01 * b + w10 * d + w11 * e);
     }
+    if flut_material.table_grey != 0u {
+        return r.xxx;
+    }
     return r;
 }
 
@@ -358,6 +362,35 @@ fn flut_eval(theta_i_in: f32, theta_o_in: f32, phi_in: f32, params: vec3<f32>, l
         out.pdf = num / total_weight;
     }
     return out;
+}
+
+// The angles (θi, θo, φ) of world-space directions about a fiber tangent, as
+// fiberlut::angles_from_world: `u` the fiber axis (root → tip), `wi` and `wo` pointing away
+// from the fiber, none necessarily normalized; sin θ = u·ω/|ω|, φ the angle from wi's to wo's
+// normal-plane part, signed about u (atan2(0, 0) = 0 along the axis). A zero or non-finite
+// vector gives θi = NaN, which flut_eval turns into zero.
+fn flut_angles(u_in: vec3<f32>, wi: vec3<f32>, wo: vec3<f32>) -> vec3<f32> {
+    let nu = length(u_in);
+    let ni = length(wi);
+    let no = length(wo);
+    if !(nu > 0.0 && ni > 0.0 && no > 0.0 && flut_is_finite(nu) && flut_is_finite(ni)
+        && flut_is_finite(no)) {
+        return vec3<f32>(bitcast<f32>(0x7fc00000u), 0.0, 0.0);
+    }
+    let u = u_in / nu;
+    let sin_i = clamp(dot(u, wi) / ni, -1.0, 1.0);
+    let sin_o = clamp(dot(u, wo) / no, -1.0, 1.0);
+    let pi = wi - u * (sin_i * ni);
+    let po = wo - u * (sin_o * no);
+    let phi = atan2(dot(cross(pi, po), u), dot(pi, po));
+    return vec3<f32>(asin(sin_i), asin(sin_o), phi);
+}
+
+// flut_eval for world-space directions (Material::eval_world).
+fn flut_eval_world(u: vec3<f32>, wi: vec3<f32>, wo: vec3<f32>, params: vec3<f32>, lod: FlutLod)
+    -> FlutEval {
+    let a = flut_angles(u, wi, wo);
+    return flut_eval(a.x, a.y, a.z, params, lod);
 }
 
 // ---------------------------------------------------------------------------------------

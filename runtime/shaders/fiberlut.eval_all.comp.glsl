@@ -1,0 +1,653 @@
+// Generated from fiberlut.wgsl by naga 30.0.2 (Vulkan GLSL 4.50, entry point flut_eval_all); do not edit.
+// Regenerate: cargo run -p fiberlut-wgpu --example gen_shaders (docs/engines.md).
+#version 450 core
+#extension GL_EXT_samplerless_texture_functions : require
+#extension GL_ARB_compute_shader : require
+#extension GL_ARB_shader_storage_buffer_object : require
+layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+
+struct FlutAxis {
+    float x0_;
+    float scale;
+    float lo;
+    float hi;
+    uint nodes;
+    uint warp;
+    uint reserved0_;
+    uint reserved1_;
+};
+struct FlutMaterial {
+    FlutAxis params[3];
+    FlutAxis theta_i;
+    FlutAxis theta_o;
+    FlutAxis phi;
+    uvec4 slot_lobe;
+    uint n_params;
+    uint n_slots;
+    uint representation;
+    uint mirror;
+    uint param_nodes;
+    uint table_grey;
+    uint reserved1_;
+    uint reserved2_;
+    uvec4 reserved3_;
+};
+struct FlutLod {
+    uint lobe_mask;
+    float blur;
+};
+struct FlutEval {
+    vec3 lobes[4];
+    vec3 isotropic;
+    vec3 total;
+    float pdf;
+};
+struct FlutCell {
+    uint i;
+    float t;
+};
+struct FlutCorners {
+    uint n;
+    float w[16];
+    uint param[16];
+    uint theta_i[16];
+};
+struct FlutRecord {
+    vec3 n;
+    float theta_cone;
+    float sigma;
+};
+struct FlutPoint {
+    float theta_i;
+    float theta_o;
+    float phi;
+    float reserved;
+    vec4 params;
+};
+struct FlutHarness {
+    uint lobe_mask;
+    float blur;
+    uint count;
+    uint reserved;
+};
+const float FLUT_PI = 3.1415927;
+const float FLUT_HALF_PI = 1.5707964;
+const float FLUT_INV_4PI = 0.07957747;
+const float FLUT_V_MIN = 1e-10;
+const float FLUT_V_MAX = 1000000000000.0;
+
+layout(std140, set = 0, binding = 0) uniform FlutMaterial_block_0Compute { FlutMaterial _group_0_binding_0_cs; };
+
+layout(set = 0, binding = 1) uniform texture2DArray _group_0_binding_1_cs;
+
+layout(set = 0, binding = 2) uniform texture2DArray _group_0_binding_2_cs;
+
+layout(set = 0, binding = 3) uniform texture2DArray _group_0_binding_3_cs;
+
+layout(std140, set = 1, binding = 0) uniform FlutHarness_block_1Compute { FlutHarness _group_1_binding_0_cs; };
+
+layout(std430, set = 1, binding = 1) readonly buffer type_12_block_2Compute { FlutPoint _group_1_binding_1_cs[]; };
+
+layout(std430, set = 1, binding = 2) buffer type_13_block_3Compute { vec4 _group_1_binding_2_cs[]; };
+
+
+bool flut_is_finite(float x) {
+    return ((floatBitsToUint(x) & 2139095040u) != 2139095040u);
+}
+
+bool flut_is_nan(float x_1) {
+    return ((floatBitsToUint(x_1) & 2147483647u) > 2139095040u);
+}
+
+float flut_clamp(float x_2, float lo, float hi) {
+    bool _e3 = flut_is_nan(x_2);
+    if (_e3) {
+        return lo;
+    }
+    return min(max(x_2, lo), hi);
+}
+
+float flut_sin(float x_3) {
+    float x2_ = (x_3 * x_3);
+    return (x_3 * (1.0 + (x2_ * (-0.16666667 + (x2_ * (0.008333334 + (x2_ * (-0.0001984127 + (x2_ * (2.7557319e-6 + (x2_ * (-2.5052108e-8 + (x2_ * 1.6059044e-10)))))))))))));
+}
+
+float flut_cos(float theta) {
+    float _e4 = flut_sin((FLUT_HALF_PI - abs(theta)));
+    return _e4;
+}
+
+float flut_expm1_(float x_4) {
+    if ((abs(x_4) < 0.1)) {
+        return (x_4 * (1.0 + (x_4 * (0.5 + (x_4 * (0.16666667 + (x_4 * (0.041666668 + (x_4 * (0.008333334 + (x_4 * (0.0013888889 + (x_4 * 0.0001984127)))))))))))));
+    }
+    return (exp(x_4) - 1.0);
+}
+
+float flut_wrap_angle(float x_5) {
+    float y = ((x_5 + FLUT_PI) - (6.2831855 * floor(((x_5 + FLUT_PI) / 6.2831855))));
+    float w = (y - FLUT_PI);
+    return ((w <= -3.1415927) ? (w + 6.2831855) : w);
+}
+
+float flut_i0_minus_one_small(float x_6) {
+    float t = (x_6 / 3.75);
+    float t2_ = (t * t);
+    return (t2_ * (3.5156229 + (t2_ * (3.0899425 + (t2_ * (1.2067492 + (t2_ * (0.2659732 + (t2_ * (0.0360768 + (t2_ * 0.0045813)))))))))));
+}
+
+float flut_sqrt_x_i0e_large(float x_7) {
+    float t_1 = (3.75 / x_7);
+    return (0.3989423 + (t_1 * (0.01328592 + (t_1 * (0.00225319 + (t_1 * (-0.00157565 + (t_1 * (0.00916281 + (t_1 * (-0.02057706 + (t_1 * (0.02635537 + (t_1 * (-0.01647633 + (t_1 * 0.00392377))))))))))))))));
+}
+
+float flut_mc(float theta_o, float cos_o, float theta_c, float v) {
+    float norm = 0.0;
+    float k_5 = (1.0 / clamp(v, FLUT_V_MIN, FLUT_V_MAX));
+    float _e12 = flut_sin(((theta_o - theta_c) * 0.5));
+    float _e13 = flut_cos(theta_c);
+    float a_1 = ((k_5 * max(_e13, 0.0)) * cos_o);
+    norm = k_5;
+    if ((k_5 <= 9.0)) {
+        float _e23 = flut_expm1_((-2.0 * k_5));
+        norm = (k_5 / -(_e23));
+    }
+    float e = (((-2.0 * k_5) * _e12) * _e12);
+    if ((a_1 <= 3.75)) {
+        float _e32 = norm;
+        float _e36 = flut_i0_minus_one_small(a_1);
+        return ((_e32 * exp((e - a_1))) * (1.0 + _e36));
+    }
+    float _e40 = norm;
+    float _e43 = flut_sqrt_x_i0e_large(a_1);
+    return (((_e40 * exp(e)) * _e43) / sqrt(a_1));
+}
+
+FlutCell flut_locate_x(FlutAxis g, float x_8) {
+    if ((g.nodes < 2u)) {
+        return FlutCell(0u, 0.0);
+    }
+    float s_1 = clamp(((x_8 - g.x0_) * g.scale), 0.0, float((g.nodes - 1u)));
+    uint i = min(uint(s_1), (g.nodes - 2u));
+    return FlutCell(i, clamp((s_1 - float(i)), 0.0, 1.0));
+}
+
+FlutCell flut_locate(FlutAxis g_1, float v_1) {
+    float x_9 = 0.0;
+    float _e4 = flut_clamp(v_1, g_1.lo, g_1.hi);
+    x_9 = _e4;
+    if ((g_1.warp == 1u)) {
+        float _e9 = flut_sin(_e4);
+        x_9 = _e9;
+    }
+    float _e10 = x_9;
+    FlutCell _e11 = flut_locate_x(g_1, _e10);
+    return _e11;
+}
+
+FlutCorners flut_corners(vec3 params, float theta_i) {
+    FlutCorners c = FlutCorners(0u, float[16](0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), uint[16](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u), uint[16](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u));
+    uint a = 0u;
+    uint k = 0u;
+    uint k_1 = 0u;
+    c.n = 1u;
+    c.w[0] = 1.0;
+    c.param[0] = 0u;
+    c.theta_i[0] = 0u;
+    bool loop_init = true;
+    while(true) {
+        if (!loop_init) {
+            uint _e84 = a;
+            a = (_e84 + 1u);
+        }
+        loop_init = false;
+        uint _e16 = a;
+        uint _e19 = _group_0_binding_0_cs.n_params;
+        if ((_e16 < _e19)) {
+        } else {
+            break;
+        }
+        {
+            uint _e23 = a;
+            FlutAxis g_2 = _group_0_binding_0_cs.params[_e23];
+            if ((g_2.nodes < 2u)) {
+                continue;
+            }
+            uint _e29 = a;
+            FlutCell _e31 = flut_locate(g_2, params[_e29]);
+            uint m = c.n;
+            k = 0u;
+            bool loop_init_1 = true;
+            while(true) {
+                if (!loop_init_1) {
+                    uint _e78 = k;
+                    k = (_e78 + 1u);
+                }
+                loop_init_1 = false;
+                uint _e36 = k;
+                if ((_e36 < m)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e39 = k;
+                    uint _e41 = c.param[_e39];
+                    uint base = ((_e41 * g_2.nodes) + _e31.i);
+                    uint _e47 = k;
+                    float w_1 = c.w[_e47];
+                    uint _e51 = k;
+                    c.param[_e51] = base;
+                    uint _e54 = k;
+                    c.w[_e54] = (w_1 * (1.0 - _e31.t));
+                    uint _e61 = k;
+                    c.param[(m + _e61)] = (base + 1u);
+                    uint _e67 = k;
+                    c.w[(m + _e67)] = (w_1 * _e31.t);
+                    uint _e73 = k;
+                    c.theta_i[(m + _e73)] = 0u;
+                }
+            }
+            c.n = (2u * m);
+        }
+    }
+    FlutAxis _e88 = _group_0_binding_0_cs.theta_i;
+    FlutCell _e89 = flut_locate(_e88, theta_i);
+    uint m_1 = c.n;
+    bool loop_init_2 = true;
+    while(true) {
+        if (!loop_init_2) {
+            uint _e133 = k_1;
+            k_1 = (_e133 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e94 = k_1;
+        if ((_e94 < m_1)) {
+        } else {
+            break;
+        }
+        {
+            uint _e97 = k_1;
+            float w_2 = c.w[_e97];
+            uint _e101 = k_1;
+            c.theta_i[_e101] = _e89.i;
+            uint _e105 = k_1;
+            c.w[_e105] = (w_2 * (1.0 - _e89.t));
+            uint _e112 = k_1;
+            uint _e116 = k_1;
+            uint _e118 = c.param[_e116];
+            c.param[(m_1 + _e112)] = _e118;
+            uint _e120 = k_1;
+            c.theta_i[(m_1 + _e120)] = (_e89.i + 1u);
+            uint _e127 = k_1;
+            c.w[(m_1 + _e127)] = (w_2 * _e89.t);
+        }
+    }
+    c.n = (2u * m_1);
+    FlutCorners _e138 = c;
+    return _e138;
+}
+
+FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float theta_i_1) {
+    vec4 acc = vec4(0.0);
+    float sig = 0.0;
+    uint k_2 = 0u;
+    bool loop_init_3 = true;
+    while(true) {
+        if (!loop_init_3) {
+            uint _e73 = k_2;
+            k_2 = (_e73 + 1u);
+        }
+        loop_init_3 = false;
+        uint _e11 = k_2;
+        if ((_e11 < c_1.n)) {
+        } else {
+            break;
+        }
+        {
+            uint _e15 = k_2;
+            float w_3 = c_1.w[_e15];
+            if ((w_3 == 0.0)) {
+                continue;
+            }
+            uint _e21 = _group_0_binding_0_cs.param_nodes;
+            uint _e24 = k_2;
+            uint layer = ((slot * _e21) + c_1.param[_e24]);
+            uint _e28 = k_2;
+            uint y_1 = c_1.theta_i[_e28];
+            float w0_ = (w_3 * (1.0 - phi.t));
+            float w1_ = (w_3 * phi.t);
+            vec4 a0_ = texelFetch(_group_0_binding_1_cs, ivec3(uvec2(phi.i, y_1), layer), 0);
+            vec4 a1_ = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi.i + 1u), y_1), layer), 0);
+            vec4 _e48 = acc;
+            acc = (_e48 + ((w0_ * a0_) + (w1_ * a1_)));
+            vec4 _e57 = texelFetch(_group_0_binding_2_cs, ivec3(uvec2(phi.i, y_1), layer), 0);
+            float s0_ = _e57.x;
+            vec4 _e65 = texelFetch(_group_0_binding_2_cs, ivec3(uvec2((phi.i + 1u), y_1), layer), 0);
+            float s1_ = _e65.x;
+            float _e67 = sig;
+            sig = (_e67 + ((w0_ * s0_) + (w1_ * s1_)));
+        }
+    }
+    vec4 _e75 = acc;
+    float _e78 = acc.w;
+    float _e83 = sig;
+    return FlutRecord(_e75.xyz, clamp((_e78 - theta_i_1), -1.5707964, FLUT_HALF_PI), _e83);
+}
+
+vec3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_10, FlutCell phi_1) {
+    vec3 r = vec3(0.0);
+    uint k_3 = 0u;
+    float w00_ = ((1.0 - x_10.t) * (1.0 - phi_1.t));
+    float w01_ = ((1.0 - x_10.t) * phi_1.t);
+    float w10_ = (x_10.t * (1.0 - phi_1.t));
+    float w11_ = (x_10.t * phi_1.t);
+    bool loop_init_4 = true;
+    while(true) {
+        if (!loop_init_4) {
+            uint _e101 = k_3;
+            k_3 = (_e101 + 1u);
+        }
+        loop_init_4 = false;
+        uint _e29 = k_3;
+        if ((_e29 < c_2.n)) {
+        } else {
+            break;
+        }
+        {
+            uint _e33 = k_3;
+            float w_4 = c_2.w[_e33];
+            if ((w_4 == 0.0)) {
+                continue;
+            }
+            uint _e39 = _group_0_binding_0_cs.param_nodes;
+            uint _e42 = k_3;
+            uint _e48 = _group_0_binding_0_cs.theta_i.nodes;
+            uint _e51 = k_3;
+            uint layer_1 = ((((slot_1 * _e39) + c_2.param[_e42]) * _e48) + c_2.theta_i[_e51]);
+            vec4 _e59 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2(phi_1.i, x_10.i), layer_1), 0);
+            vec3 a_2 = _e59.xyz;
+            vec4 _e68 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi_1.i + 1u), x_10.i), layer_1), 0);
+            vec3 b = _e68.xyz;
+            vec4 _e77 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2(phi_1.i, (x_10.i + 1u)), layer_1), 0);
+            vec3 d = _e77.xyz;
+            vec4 _e88 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi_1.i + 1u), (x_10.i + 1u)), layer_1), 0);
+            vec3 e_1 = _e88.xyz;
+            vec3 _e90 = r;
+            r = (_e90 + (w_4 * ((((w00_ * a_2) + (w01_ * b)) + (w10_ * d)) + (w11_ * e_1))));
+        }
+    }
+    uint _e105 = _group_0_binding_0_cs.table_grey;
+    if ((_e105 != 0u)) {
+        vec3 _e108 = r;
+        return _e108.xxx;
+    }
+    vec3 _e110 = r;
+    return _e110;
+}
+
+FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, vec3 params_1, FlutLod lod) {
+    FlutEval out_ = FlutEval(vec3[4](vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0)), vec3(0.0), vec3(0.0), 0.0);
+    bool local = false;
+    bool local_1 = false;
+    float ti = 0.0;
+    float to = 0.0;
+    bool local_2 = false;
+    FlutCell x_11 = FlutCell(0u, 0.0);
+    vec3 dropped = vec3(0.0);
+    float kept_mean = 0.0;
+    float total_weight = 0.0;
+    uint s = 0u;
+    vec3 albedo = vec3(0.0);
+    float weight = 0.0;
+    uint k_4 = 0u;
+    vec3 v_2 = vec3(0.0);
+    bool _e6 = flut_is_finite(theta_i_in);
+    if (_e6) {
+        bool _e9 = flut_is_finite(theta_o_in);
+        local = _e9;
+    } else {
+        local = false;
+    }
+    bool _e11 = local;
+    if (_e11) {
+        bool _e14 = flut_is_finite(phi_in);
+        local_1 = _e14;
+    } else {
+        local_1 = false;
+    }
+    bool _e16 = local_1;
+    if (!(_e16)) {
+        FlutEval _e18 = out_;
+        return _e18;
+    }
+    ti = clamp(theta_i_in, -1.5707964, FLUT_HALF_PI);
+    to = clamp(theta_o_in, -1.5707964, FLUT_HALF_PI);
+    uint _e29 = _group_0_binding_0_cs.mirror;
+    if ((_e29 != 0u)) {
+        float _e34 = ti;
+        local_2 = (_e34 < 0.0);
+    } else {
+        local_2 = false;
+    }
+    bool _e38 = local_2;
+    if (_e38) {
+        float _e39 = ti;
+        ti = -(_e39);
+        float _e41 = to;
+        to = -(_e41);
+    }
+    float _e43 = ti;
+    FlutCorners _e44 = flut_corners(params_1, _e43);
+    FlutAxis _e47 = _group_0_binding_0_cs.phi;
+    float _e48 = flut_wrap_angle(phi_in);
+    FlutCell _e50 = flut_locate(_e47, abs(_e48));
+    uint _e53 = _group_0_binding_0_cs.representation;
+    bool dense = (_e53 == 1u);
+    if (dense) {
+        FlutAxis _e62 = _group_0_binding_0_cs.theta_o;
+        float _e63 = to;
+        float _e64 = flut_sin(_e63);
+        FlutCell _e65 = flut_locate_x(_e62, _e64);
+        x_11 = _e65;
+    }
+    float _e69 = flut_clamp(lod.blur, 0.0, 1000.0);
+    float blur2_ = (_e69 * _e69);
+    float _e71 = to;
+    float _e72 = flut_cos(_e71);
+    float cos_o_1 = max(_e72, 0.0);
+    bool loop_init_5 = true;
+    while(true) {
+        if (!loop_init_5) {
+            uint _e200 = s;
+            s = (_e200 + 1u);
+        }
+        loop_init_5 = false;
+        uint _e84 = s;
+        uint _e87 = _group_0_binding_0_cs.n_slots;
+        if ((_e84 < _e87)) {
+        } else {
+            break;
+        }
+        {
+            uint _e91 = s;
+            uint lobe = _group_0_binding_0_cs.slot_lobe[_e91];
+            albedo = vec3(0.0);
+            weight = 0.0;
+            k_4 = 0u;
+            bool loop_init_6 = true;
+            while(true) {
+                if (!loop_init_6) {
+                    uint _e136 = k_4;
+                    k_4 = (_e136 + 1u);
+                }
+                loop_init_6 = false;
+                uint _e101 = k_4;
+                if ((_e101 < _e44.n)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e106 = k_4;
+                    uint _e110 = s;
+                    uint _e113 = _group_0_binding_0_cs.param_nodes;
+                    uint _e116 = k_4;
+                    vec4 a_3 = texelFetch(_group_0_binding_3_cs, ivec3(uvec2(_e44.theta_i[_e106], 0u), ((_e110 * _e113) + _e44.param[_e116])), 0);
+                    vec3 _e121 = albedo;
+                    uint _e124 = k_4;
+                    albedo = (_e121 + (a_3.xyz * _e44.w[_e124]));
+                    float _e128 = weight;
+                    uint _e131 = k_4;
+                    weight = (_e128 + (a_3.w * _e44.w[_e131]));
+                }
+            }
+            float _e138 = total_weight;
+            float _e139 = weight;
+            total_weight = (_e138 + _e139);
+            if (((lod.lobe_mask & (1u << lobe)) == 0u)) {
+                vec3 _e147 = dropped;
+                vec3 _e148 = albedo;
+                dropped = (_e147 + _e148);
+                continue;
+            }
+            v_2 = vec3(0.0);
+            if (dense) {
+                uint _e152 = s;
+                FlutCell _e153 = x_11;
+                vec3 _e154 = flut_dense_value(_e152, _e44, _e153, _e50);
+                v_2 = _e154;
+                float _e155 = kept_mean;
+                float _e157 = v_2.x;
+                float _e159 = v_2.y;
+                float _e162 = v_2.z;
+                kept_mean = (_e155 + (((_e157 + _e159) + _e162) / 3.0));
+            } else {
+                uint _e167 = s;
+                float _e168 = ti;
+                FlutRecord _e169 = flut_lobe_record(_e167, _e44, _e50, _e168);
+                float _e170 = to;
+                float _e176 = flut_mc(_e170, cos_o_1, _e169.theta_cone, ((_e169.sigma * _e169.sigma) + blur2_));
+                float _e177 = kept_mean;
+                kept_mean = (_e177 + ((((_e169.n.x + _e169.n.y) + _e169.n.z) * 0.33333334) * _e176));
+                v_2 = (_e169.n * _e176);
+            }
+            vec3 _e194 = v_2;
+            out_.lobes[lobe] = _e194;
+            vec3 _e196 = out_.total;
+            vec3 _e197 = v_2;
+            out_.total = (_e196 + _e197);
+        }
+    }
+    vec3 _e203 = dropped;
+    out_.isotropic = (_e203 * FLUT_INV_4PI);
+    vec3 _e207 = out_.total;
+    vec3 _e209 = out_.isotropic;
+    out_.total = (_e207 + _e209);
+    float _e211 = kept_mean;
+    float _e213 = dropped.x;
+    float _e215 = dropped.y;
+    float _e218 = dropped.z;
+    float num = (_e211 + ((((_e213 + _e215) + _e218) / 3.0) * FLUT_INV_4PI));
+    float _e225 = total_weight;
+    if ((_e225 > 0.0)) {
+        float _e229 = total_weight;
+        out_.pdf = (num / _e229);
+    }
+    FlutEval _e231 = out_;
+    return _e231;
+}
+
+vec3 flut_angles(vec3 u_in, vec3 wi, vec3 wo) {
+    bool local_3 = false;
+    bool local_4 = false;
+    bool local_5 = false;
+    bool local_6 = false;
+    bool local_7 = false;
+    float nu = length(u_in);
+    float ni = length(wi);
+    float no = length(wo);
+    if ((nu > 0.0)) {
+        local_3 = (ni > 0.0);
+    } else {
+        local_3 = false;
+    }
+    bool _e13 = local_3;
+    if (_e13) {
+        local_4 = (no > 0.0);
+    } else {
+        local_4 = false;
+    }
+    bool _e19 = local_4;
+    if (_e19) {
+        bool _e22 = flut_is_finite(nu);
+        local_5 = _e22;
+    } else {
+        local_5 = false;
+    }
+    bool _e24 = local_5;
+    if (_e24) {
+        bool _e27 = flut_is_finite(ni);
+        local_6 = _e27;
+    } else {
+        local_6 = false;
+    }
+    bool _e29 = local_6;
+    if (_e29) {
+        bool _e32 = flut_is_finite(no);
+        local_7 = _e32;
+    } else {
+        local_7 = false;
+    }
+    bool _e34 = local_7;
+    if (!(_e34)) {
+        return vec3(uintBitsToFloat(2143289344u), 0.0, 0.0);
+    }
+    vec3 u_1 = (u_in / vec3(nu));
+    float sin_i = clamp((dot(u_1, wi) / ni), -1.0, 1.0);
+    float sin_o = clamp((dot(u_1, wo) / no), -1.0, 1.0);
+    vec3 pi = (wi - (u_1 * (sin_i * ni)));
+    vec3 po = (wo - (u_1 * (sin_o * no)));
+    float phi_2 = atan(dot(cross(pi, po), u_1), dot(pi, po));
+    return vec3(asin(sin_i), asin(sin_o), phi_2);
+}
+
+FlutEval flut_eval_world(vec3 u, vec3 wi_1, vec3 wo_1, vec3 params_2, FlutLod lod_1) {
+    vec3 _e5 = flut_angles(u, wi_1, wo_1);
+    FlutEval _e9 = flut_eval(_e5.x, _e5.y, _e5.z, params_2, lod_1);
+    return _e9;
+}
+
+void main() {
+    uvec3 id = gl_GlobalInvocationID;
+    uint l = 0u;
+    uint _e4 = _group_1_binding_0_cs.count;
+    if ((id.x >= _e4)) {
+        return;
+    }
+    FlutPoint p = _group_1_binding_1_cs[id.x];
+    uint _e17 = _group_1_binding_0_cs.lobe_mask;
+    float _e20 = _group_1_binding_0_cs.blur;
+    FlutEval _e22 = flut_eval(p.theta_i, p.theta_o, p.phi, p.params.xyz, FlutLod(_e17, _e20));
+    uint o = (6u * id.x);
+    bool loop_init_7 = true;
+    while(true) {
+        if (!loop_init_7) {
+            uint _e41 = l;
+            l = (_e41 + 1u);
+        }
+        loop_init_7 = false;
+        uint _e28 = l;
+        if ((_e28 < 4u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e32 = l;
+            uint _e36 = l;
+            _group_1_binding_2_cs[(o + _e32)] = vec4(_e22.lobes[_e36], 0.0);
+        }
+    }
+    _group_1_binding_2_cs[(o + 4u)] = vec4(_e22.isotropic, 0.0);
+    _group_1_binding_2_cs[(o + 5u)] = vec4(_e22.total, _e22.pdf);
+    return;
+}
+
