@@ -30,6 +30,7 @@ pub mod lut;
 pub mod mmap;
 pub mod query;
 pub mod real;
+pub mod shaders;
 
 pub use aligned::{Aligned64, AlignedBytes};
 pub use conventions::{
