@@ -5,8 +5,8 @@
 
 use std::time::Instant;
 
-use fiberlut::FiberParams;
 use fiberlut_bake::mc::{simulate, McConfig};
+use fiberlut_bake::FiberParams;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

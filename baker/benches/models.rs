@@ -8,17 +8,10 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use fiberlut::{Angles, FiberParams};
+use fiberlut::rng::SplitMix64;
+use fiberlut::Angles;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
-
-/// SplitMix64, for reproducible benchmark inputs.
-fn splitmix(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
+use fiberlut_bake::FiberParams;
 
 /// Median, min and max over 15 repetitions of the mean ns per call of `f` over `n` inputs.
 fn time(n: usize, mut f: impl FnMut(usize)) -> (f64, f64, f64) {
@@ -36,12 +29,12 @@ fn time(n: usize, mut f: impl FnMut(usize)) -> (f64, f64, f64) {
 }
 
 fn main() {
-    let mut st = 7u64;
+    let mut st = SplitMix64::new(7);
     let pts: Vec<Angles<f64>> = (0..2048)
         .map(|_| {
-            let ti = (splitmix(&mut st) * 2.0 - 1.0).asin();
-            let to = (splitmix(&mut st) * 2.0 - 1.0).asin();
-            let phi = (splitmix(&mut st) * 2.0 - 1.0) * std::f64::consts::PI;
+            let ti = (st.next_f64() * 2.0 - 1.0).asin();
+            let to = (st.next_f64() * 2.0 - 1.0).asin();
+            let phi = (st.next_f64() * 2.0 - 1.0) * std::f64::consts::PI;
             Angles {
                 theta_i: ti,
                 theta_o: to,
@@ -113,9 +106,9 @@ fn main() {
     let us: Vec<[f32; 3]> = (0..pts.len())
         .map(|_| {
             [
-                splitmix(&mut st) as f32,
-                splitmix(&mut st) as f32,
-                splitmix(&mut st) as f32,
+                st.next_f64() as f32,
+                st.next_f64() as f32,
+                st.next_f64() as f32,
             ]
         })
         .collect();

@@ -13,10 +13,11 @@
 //! every φ bin of TT and TRT instead: N_p, cone and √v of both.
 
 use fiberlut::longitudinal::{fit_moments, mean_sin, mean_sin2};
-use fiberlut::{FiberParams, Lobe};
+use fiberlut::Lobe;
 use fiberlut_bake::mc::fit::fit_lobe;
 use fiberlut_bake::mc::{simulate, McConfig};
 use fiberlut_bake::model::deon14::Deon14;
+use fiberlut_bake::FiberParams;
 
 struct Count {
     bins: usize,

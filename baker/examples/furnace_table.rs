@@ -1,7 +1,8 @@
-//! White-furnace table of the baseline models (σa = 0, alpha = 0) over the acceptance grid:
+//! White-furnace table of the baseline models (σa = 0, alpha = 0) over the furnace grid of the model tests:
 //! `cargo run --release -p fiberlut-bake --example furnace_table`. docs/models.md records it.
-use fiberlut::{FiberParams, Rgb};
+use fiberlut::Rgb;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
+use fiberlut_bake::FiberParams;
 use rayon::prelude::*;
 
 fn main() {

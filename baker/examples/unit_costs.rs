@@ -3,10 +3,11 @@
 //! `cargo run --release -p fiberlut-bake --example unit_costs`.
 use std::time::Instant;
 
-use fiberlut::{Angles, FiberParams};
+use fiberlut::Angles;
 use fiberlut_bake::bake::moments::lobe_form;
 use fiberlut_bake::mc::{simulate, McConfig};
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
+use fiberlut_bake::FiberParams;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -1,4 +1,4 @@
-//! The `fiberlut` command line (contract.md §2). Every error is reported on stderr as one
+//! The `fiberlut` command line (docs/cli.md). Every error is reported on stderr as one
 //! line with a non-zero exit status; nothing the user types makes it panic.
 use std::process::ExitCode;
 

@@ -1,4 +1,4 @@
-//! `fiberlut bake` end to end, as a user runs it (issue acceptance: determinism, cache,
+//! `fiberlut bake` end to end, as a user runs it (determinism, cache,
 //! skipping, bad manifests, accuracy, EXR round trip).
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! The command line's JSON shapes (contract.md §3) and its handling of bad input.
+//! The command line's JSON shapes (docs/cli.md) and its handling of bad input.
 use std::process::Command;
 
 fn fiberlut(args: &[&str]) -> std::process::Output {

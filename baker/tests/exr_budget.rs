@@ -1,6 +1,5 @@
 //! The EXR import path rejects images over its size budget before reading pixels, without
-//! allocating for them (rust-notes.md: a crafted 817-byte EXR once made the exr crate
-//! allocate 3.5 GB). A counting allocator measures the peak during `read_exr`.
+//! allocating for them (a crafted 817-byte EXR once made the exr crate allocate 3.5 GB). A counting allocator measures the peak during `read_exr`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -5,7 +5,7 @@
 // Channel loops index several RGB arrays at once; an index reads better than zips here.
 #![allow(clippy::needless_range_loop)]
 
-use fiberlut::{FiberParams, Lobe, Rgb};
+use fiberlut::{Lobe, Rgb};
 use fiberlut_bake::mc::fit::fit_lobe;
 use fiberlut_bake::mc::path::{Cause, Projection};
 use fiberlut_bake::mc::{json::to_json, simulate, McConfig, McResult};
@@ -13,6 +13,7 @@ use fiberlut_bake::physics::attenuation::attenuations;
 use fiberlut_bake::physics::fresnel::fresnel_dielectric;
 use fiberlut_bake::physics::geometry::Entry;
 use fiberlut_bake::physics::quadrature::GaussLegendre;
+use fiberlut_bake::FiberParams;
 
 const ETA: f64 = 1.55;
 

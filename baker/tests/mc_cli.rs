@@ -1,4 +1,4 @@
-//! `fiberlut mc` end to end: JSON shape (contract.md §3), determinism across thread counts,
+//! `fiberlut mc` end to end: JSON shape (docs/cli.md), determinism across thread counts,
 //! reproducible EXR bytes, one-line errors naming the parameter.
 
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! Property tests over the whole input domain (issue 7), extremes forced into every strategy:
+//! Property tests over the whole input domain, extremes forced into every strategy:
 //! θ = ±90° and one ulp inside, φ = 0 and ±180°, β from 1e-4 to 1 (and 0), η from 1 + 1e-6
 //! to 3, σa from 0 to 1e4, |alpha| up to 15°, u = 0, 1 − ulp and 1. Every analytic model
 //! through the registry, and baked lobe-form and dense tables of every model at ordinary and
@@ -10,13 +10,14 @@
 
 use std::sync::OnceLock;
 
-use fiberlut::{AlignedBytes, FiberParams, Lut, Query, Rgb};
+use fiberlut::{AlignedBytes, Lut, Query, Representation, Rgb};
+use fiberlut_bake::bake::inline::model_table;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
 use fiberlut_bake::stress::{
     check_model_albedo, check_model_point, check_table_albedo, check_table_point,
-    check_table_sample, model_table, phi_extremes, theta_extremes, StressReport, TableForm,
-    U_EXTREMES,
+    check_table_sample, phi_extremes, theta_extremes, StressReport, U_EXTREMES,
 };
+use fiberlut_bake::FiberParams;
 use proptest::prelude::*;
 use proptest::sample::select;
 
@@ -290,13 +291,13 @@ fn tables() -> &'static [Baked] {
         let mut v = Vec::new();
         for kind in ModelKind::ALL {
             for (pname, p) in extreme_params() {
-                for form in [TableForm::Lobe, TableForm::Dense] {
+                for form in [Representation::Lobe, Representation::Dense] {
                     // The lobe form of chiang16 and deon11 is moment-fitted by adaptive
                     // quadrature: 16–26 s per narrow table on the CI machine. CI bakes those
                     // two in the dense form only; the scaled local run bakes all 24.
                     let slow = matches!(kind, ModelKind::Chiang16 | ModelKind::Deon11)
                         && pname == "narrow"
-                        && form == TableForm::Lobe;
+                        && form == Representation::Lobe;
                     if slow && scale() == 1 {
                         continue;
                     }

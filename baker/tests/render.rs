@@ -1,6 +1,6 @@
 //! Tests of the CPU fiber renderer (baker/src/render, docs/render.md).
 
-use fiberlut::{FiberParams, Lut, Query, Rgb};
+use fiberlut::{Lut, Query, Rgb};
 use fiberlut_bake::mc::rng::PathRng;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
 use fiberlut_bake::render::bsdf::{AnalyticBsdf, FiberBsdf, TableBsdf};
@@ -13,6 +13,7 @@ use fiberlut_bake::render::{
     bake_deon14_table, chiang16_roughness, composite, read_table, render_views, table_params,
     Image, RenderConfig, RenderError,
 };
+use fiberlut_bake::FiberParams;
 use glam::Vec3A;
 
 fn seg(p0: Vec3A, p1: Vec3A, r: f32) -> Segment {

@@ -1,4 +1,4 @@
-//! Command-line robustness (issue 7, item 5): every bad argument gives a one-line error on
+//! Command-line robustness: every bad argument gives a one-line error on
 //! stderr and exit status 1 or 2 (never 101, a Rust panic); a bake killed mid-run (SIGKILL or
 //! SIGINT) leaves no partial file at any output path and a rerun completes with the same
 //! bytes as a clean bake; an unwritable output (a file where a folder is expected, /proc,

@@ -1,4 +1,4 @@
-//! Sharded bakes end to end, as a job array runs them (issue 9 acceptance): `fiberlut bake
+//! Sharded bakes end to end, as a job array runs them: `fiberlut bake
 //! --shard I/N` in separate processes, `fiberlut merge`, outputs byte for byte those of one
 //! `fiberlut bake`; a rerun shard is identical; every merge error names the problem.
 use std::path::{Path, PathBuf};

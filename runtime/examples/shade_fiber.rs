@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Radiance toward the camera from a small light of radiance Li subtending a solid angle Ω
-//! (contract.md §1, energy form, no cosine factor): Lo ≈ S(ωi → ωo) · Li · Ω. Then one
+//! (docs/conventions.md, energy form, no cosine factor): Lo ≈ S(ωi → ωo) · Li · Ω. Then one
 //! importance-sampled continuation ωo' from ωi, whose Monte Carlo weight S / pdf multiplies
 //! the radiance arriving along it.
 

@@ -9,7 +9,7 @@
 //!   (A&S 9.7.1) for x ≥ 20, summed to its smallest term (≈ e^{−2x} < 1e-17).
 //!
 //! The 10-term series with the one-term asymptotic tail used by pbrt, Cycles and Tungsten is
-//! 2% wrong near x = 12 (physics.md §4.1); it is deliberately not used here.
+//! 2% wrong near x = 12 (docs/theory.md §4.1); it is deliberately not used here.
 //!
 //! The `f32` versions use the Abramowitz & Stegun 9.8.1/9.8.2 polynomials (relative error
 //! below 5e-7, which is below f32 resolution of the quantities built from them).
@@ -143,7 +143,7 @@ mod tests {
 
     #[test]
     fn reference_values_physics_5_2() {
-        // (x, I0(x), ln I0(x)) computed with mpmath (physics.md §5.2).
+        // (x, I0(x), ln I0(x)) computed with mpmath (docs/theory.md §5.2).
         let rows = [
             (1.0, 1.26606587775, 0.235914358507),
             (5.0, 27.2398718236, 3.30468177582),

@@ -1,4 +1,4 @@
-//! The project's conventions, defined once (contract.md §1; docs/conventions.md).
+//! The project's conventions, defined once (docs/conventions.md; docs/conventions.md).
 //!
 //! * Fiber frame: `u` is the unit fiber axis, root → tip. A direction's longitudinal angle
 //!   θ ∈ [−π/2, π/2] is measured from the normal plane, sin θ = ω·u (positive toward the tip).
@@ -147,7 +147,7 @@ impl<T: Real> Mul<T> for Rgb<T> {
     }
 }
 
-/// Wrap an angle to (−π, π] with a floor-based formula (physics.md §4.5): no loops, so ±∞
+/// Wrap an angle to (−π, π] with a floor-based formula (docs/theory.md §4.5): no loops, so ±∞
 /// and NaN cannot hang it (they give NaN, which validation rejects upstream).
 #[inline]
 pub fn wrap_angle<T: Real>(x: T) -> T {
@@ -237,7 +237,7 @@ impl<T: Real> Angles<T> {
         })
     }
 
-    /// The same configuration with φ replaced by |φ| (mirror symmetry, physics.md §1.4a).
+    /// The same configuration with φ replaced by |φ| (mirror symmetry, docs/theory.md §1.4a).
     pub fn folded(self) -> Self {
         Angles {
             phi: self.phi.abs(),
@@ -246,7 +246,7 @@ impl<T: Real> Angles<T> {
     }
 }
 
-/// Angles of a pair of world-space directions about a fiber tangent (contract.md §1).
+/// Angles of a pair of world-space directions about a fiber tangent (docs/conventions.md).
 ///
 /// `u` is the fiber axis (root → tip), `wi` and `wo` the two directions pointing away from the
 /// fiber; none needs to be normalized. A direction along the axis has an undefined azimuth,
@@ -336,100 +336,5 @@ mod tests {
         assert!((a.theta_i - 0.3).abs() < 1e-12 && (a.theta_o + 0.3).abs() < 1e-12);
         assert!((a.phi - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!(angles_from_world(u, [0.0; 3], [1.0, 0.0, 0.0]).is_none());
-    }
-}
-
-/// Resolved material parameters of a fiber, in library units (radians, per unit radius).
-///
-/// Which fields a model reads: `eta`, `alpha` and `sigma_a` always; `beta` (Beckmann rms
-/// slope) for `deon14` and the Monte Carlo; `beta_m`, `beta_n` (pbrt-v4's user roughness) for
-/// `chiang16`, `deon11` and `marschner03`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FiberParams {
-    /// Refractive index of the fiber, > 1.
-    pub eta: f64,
-    /// Beckmann roughness: rms slope of the microfacets (contract.md §1).
-    pub beta: f64,
-    /// Longitudinal roughness in pbrt-v4's user convention, [0, 1].
-    pub beta_m: f64,
-    /// Azimuthal roughness in pbrt-v4's user convention, [0, 1].
-    pub beta_n: f64,
-    /// Cuticle tilt, radians, positive when the scale normals lean toward the root
-    /// (so R shifts toward the root: the R cone at θi = 0, φ = 0 is θo = −2α).
-    pub alpha: f64,
-    /// Absorption coefficient per unit fiber radius, RGB, ≥ 0.
-    pub sigma_a: Rgb<f64>,
-}
-
-impl Default for FiberParams {
-    /// η = 1.55, β = 0.1, βm = βn = 0.3 (pbrt-v4's defaults), α = 2°, σa = 0.
-    fn default() -> Self {
-        FiberParams {
-            eta: 1.55,
-            beta: 0.1,
-            beta_m: 0.3,
-            beta_n: 0.3,
-            alpha: 2.0f64.to_radians(),
-            sigma_a: Rgb::zero(),
-        }
-    }
-}
-
-/// Largest accepted |alpha|, radians (30°; real cuticles tilt 2–4°, the property tests go to 15°).
-pub const ALPHA_MAX: f64 = core::f64::consts::PI / 6.0;
-
-impl FiberParams {
-    /// Check every field against contract.md §1; the error names the parameter.
-    pub fn validate(&self) -> Result<(), InvalidInput> {
-        let check = |name: &'static str, v: f64, ok: bool, requirement: &'static str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(InvalidInput {
-                    name,
-                    value: v,
-                    requirement,
-                })
-            }
-        };
-        check(
-            "eta",
-            self.eta,
-            self.eta > 1.0,
-            "must be a finite number greater than 1",
-        )?;
-        check(
-            "beta",
-            self.beta,
-            self.beta >= 0.0,
-            "must be finite and non-negative",
-        )?;
-        check(
-            "beta_m",
-            self.beta_m,
-            (0.0..=1.0).contains(&self.beta_m),
-            "must lie in [0, 1]",
-        )?;
-        check(
-            "beta_n",
-            self.beta_n,
-            (0.0..=1.0).contains(&self.beta_n),
-            "must lie in [0, 1]",
-        )?;
-        check(
-            "alpha",
-            self.alpha,
-            self.alpha.abs() <= ALPHA_MAX,
-            "must be finite with |alpha| <= 30 degrees",
-        )?;
-        for s in self.sigma_a.0 {
-            check(
-                "sigma_a",
-                s,
-                s >= 0.0,
-                "every channel must be finite and non-negative",
-            )?;
-        }
-        Ok(())
     }
 }

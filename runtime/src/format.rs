@@ -7,8 +7,6 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::conventions::FiberParams;
-
 /// The first 8 bytes of every `.flut` file.
 pub const MAGIC: [u8; 8] = *b"FIBERLUT";
 /// The format version this crate reads and writes.
@@ -150,18 +148,6 @@ impl Param {
             name: String::from(name),
             values: values.to_vec(),
         }
-    }
-
-    /// The resolved parameters of a [`FiberParams`] (angles in radians, as the library uses).
-    pub fn from_fiber_params(p: &FiberParams) -> Vec<Param> {
-        alloc::vec![
-            Param::new("eta", &[p.eta]),
-            Param::new("beta", &[p.beta]),
-            Param::new("beta_m", &[p.beta_m]),
-            Param::new("beta_n", &[p.beta_n]),
-            Param::new("alpha", &[p.alpha]),
-            Param::new("sigma_a", &p.sigma_a.0),
-        ]
     }
 }
 

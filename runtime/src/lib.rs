@@ -16,11 +16,11 @@
 extern crate alloc;
 
 pub mod aligned;
-#[allow(clippy::excessive_precision)] // pre-existing constants, kept verbatim
+#[allow(clippy::excessive_precision)] // published series coefficients, written to full length
 pub mod bessel;
 #[cfg(feature = "std")]
 pub mod builder;
-#[allow(clippy::nonminimal_bool)] // pre-existing code, kept verbatim
+#[allow(clippy::nonminimal_bool)] // `!(x >= a)` forms that also reject NaN
 pub mod conventions;
 pub mod format;
 pub mod longitudinal;
@@ -28,11 +28,10 @@ pub mod lut;
 #[cfg(feature = "mmap")]
 pub mod mmap;
 pub mod real;
+pub mod rng;
 
 pub use aligned::{Aligned64, AlignedBytes};
-pub use conventions::{
-    angles_from_world, wrap_angle, Angles, FiberParams, InvalidInput, Lobe, LobeMask, Rgb,
-};
+pub use conventions::{angles_from_world, wrap_angle, Angles, InvalidInput, Lobe, LobeMask, Rgb};
 pub use format::{LoadError, Representation};
 pub use lut::{Albedo, Eval, LobeShape, Lod, Lut, Material, Query, Sample, WorldSample};
 pub use real::Real;

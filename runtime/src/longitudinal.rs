@@ -3,7 +3,7 @@
 //!
 //! M_c is the θo-marginal of a von Mises–Fisher lobe of concentration κ = 1/v whose mean
 //! lies on the cone of longitudinal angle θc, averaged over the cone (d'Eon et al. 2011,
-//! Eq. 7, with θi replaced by −θc; physics.md §2.2.1):
+//! Eq. 7, with θi replaced by −θc; docs/theory.md §2.2.1):
 //!
 //!   M_c(θo | θc, v) = κ / (2 sinh κ) · exp(κ sin θc sin θo) · I₀(κ cos θc cos θo),
 //!
@@ -27,12 +27,12 @@ fn kappa<T: Real>(v: T) -> T {
     T::ONE / v.clamp_to(T::from_f64(V_MIN), T::from_f64(V_MAX))
 }
 
-/// ln M_c(θo | θc, v) in the stable, branch-free log form (physics.md §2.2.1):
+/// ln M_c(θo | θc, v) in the stable, branch-free log form (docs/theory.md §2.2.1):
 ///
 ///   ln M_c = −2κ sin²((θo − θc)/2) + ln I₀e(κ cos θc cos θo) + ln κ − ln(1 − e^{−2κ}).
 ///
 /// Writing 1 − cos(θo − θc) as 2 sin²(·/2) avoids the cancellation of three terms of size κ
-/// at the lobe peak (physics.md §4.2). Angles in radians, θ ∈ [−π/2, π/2]; v in radians².
+/// at the lobe peak (docs/theory.md §4.2). Angles in radians, θ ∈ [−π/2, π/2]; v in radians².
 #[inline]
 pub fn ln_mc<T: Real>(theta_o: T, theta_c: T, v: T) -> T {
     let k = kappa(v);
@@ -62,7 +62,7 @@ pub fn langevin<T: Real>(k: T) -> T {
     }
 }
 
-/// Exact first sin-moment of M_c: E[sin θo] = A(κ) sin θc (physics.md §2.2.1).
+/// Exact first sin-moment of M_c: E[sin θo] = A(κ) sin θc (docs/theory.md §2.2.1).
 pub fn mean_sin<T: Real>(theta_c: T, v: T) -> T {
     langevin(kappa(v)) * theta_c.sin()
 }
@@ -75,7 +75,7 @@ pub fn mean_sin2<T: Real>(theta_c: T, v: T) -> T {
     r + (T::ONE - T::from_f64(3.0) * r) * s * s
 }
 
-/// The lobe parameters whose M_c reproduces two sin-moments exactly (physics.md §2.5.5).
+/// The lobe parameters whose M_c reproduces two sin-moments exactly (docs/theory.md §2.5.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConeFit {
     /// Cone angle θc, radians.
@@ -88,7 +88,7 @@ pub struct ConeFit {
 }
 
 /// Solve A/κ + (1 − 3A/κ)(m₁/A)² = m₂ for κ by bisection on ln κ, then
-/// sin θc = m₁/A(κ) (physics.md §2.5.5).
+/// sin θc = m₁/A(κ) (docs/theory.md §2.5.5).
 ///
 /// `m1` = E[sin θo] and `m2` = E[sin² θo] of a distribution on [−1, 1]. Moments that no M_c
 /// can reproduce (m₂ < m₁² by rounding, or a spread wider than the uniform one) give the
@@ -153,7 +153,7 @@ pub fn fit_moments(m1: f64, m2: f64) -> ConeFit {
 }
 
 /// Draw θo from M_c(· | θc, v) exactly, by the vMF construction with the stable inversion of
-/// Jakob (2012) (physics.md §2.3). `u1, u2 ∈ [0, 1]`.
+/// Jakob (2012) (docs/theory.md §2.3). `u1, u2 ∈ [0, 1]`.
 ///
 /// With w = 1 − cos ψ = −v ln(1 + (1 − u₁)(e^{−2/v} − 1)) the angle ψ from the lobe's mean is
 /// vMF-distributed; the mean sits on the cone at an azimuth 2πu₂ around the cone's axis:
@@ -223,7 +223,7 @@ mod tests {
 
     #[test]
     fn reference_values_physics_5_3() {
-        // (θi, θo, v, M) with the cone at θc = −θi (physics.md §5.3).
+        // (θi, θo, v, M) with the cone at θc = −θi (docs/theory.md §5.3).
         let rows = [
             (0.0, 0.0, 0.01, 3.99443793),
             (0.3, -0.3, 0.01, 4.181689775),
@@ -266,7 +266,7 @@ mod tests {
                 );
             }
         }
-        // physics.md §5.3: θi = 1.0, v = 0.0794.
+        // docs/theory.md §5.3: θi = 1.0, v = 0.0794.
         assert!((mean_sin(-1.0, 0.0794) - -0.77465819).abs() < 1e-8);
         assert!((mean_sin2(-1.0, 0.0794) - 0.62589782).abs() < 1e-8);
     }

@@ -1,4 +1,4 @@
-//! Runtime issue acceptance: a lobe-form table built from deon14 at the default resolution is
+//! Accuracy of a baked table: a lobe-form table built from deon14 at the default resolution is
 //! within 0.5% (S-weighted relative L2, `fiberlut_bake::bake::verify`) of deon14 itself, at
 //! random θi and directions drawn from the table's sampler and the uniform sphere.
 use fiberlut_bake::bake::manifest::Manifest;

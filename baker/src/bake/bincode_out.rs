@@ -106,7 +106,7 @@ mod tests {
     #[test]
     fn hostile_input_is_an_error_not_an_abort() {
         // A length prefix claiming ~2^60 elements: without the limit bincode 2.0.1 would try
-        // to allocate it and abort the process (rust-notes.md).
+        // to allocate it and abort the process.
         let hostile = [
             0x12u8, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x0f, 0x01, 0x02, 0x03,
         ];

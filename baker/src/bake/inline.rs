@@ -1,21 +1,14 @@
 //! A one-material table baked in-process from parameters, through exactly the path
 //! `fiberlut bake` takes (manifest text → plan → node values → builder).
 
-/// Which runtime representation to bake for [`model_table`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TableForm {
-    Lobe,
-    Dense,
-}
-
 /// Bake a one-material table of `kind` at `params` through the baker's own path (manifest
 /// text → plan → node values → builder), at a small resolution: `theta_i` × `phi` nodes
 /// (× `theta_o` for the dense form). Used to stress tables at extreme parameters and by the
 /// renderer's table panel.
 pub fn model_table(
     kind: crate::model::registry::ModelKind,
-    params: &fiberlut::FiberParams,
-    form: TableForm,
+    params: &crate::FiberParams,
+    form: fiberlut::Representation,
     theta_i: usize,
     phi: usize,
     theta_o: usize,
@@ -27,10 +20,7 @@ pub fn model_table(
          eta = {:?}\nbeta = {:?}\nbeta_m = {:?}\nbeta_n = {:?}\nalpha = {:?}\n\
          sigma_a = [{:?}, {:?}, {:?}]\nresolution = {{ theta_i = {theta_i}, phi = {phi}{} }}\n",
         kind.name(),
-        match form {
-            TableForm::Lobe => "lobe",
-            TableForm::Dense => "dense",
-        },
+        form.name(),
         p.eta,
         p.beta,
         p.beta_m,
@@ -40,8 +30,8 @@ pub fn model_table(
         p.sigma_a.0[1],
         p.sigma_a.0[2],
         match form {
-            TableForm::Lobe => String::new(),
-            TableForm::Dense => format!(", theta_o = {theta_o}"),
+            fiberlut::Representation::Lobe => String::new(),
+            fiberlut::Representation::Dense => format!(", theta_o = {theta_o}"),
         },
     );
     // Manifests reject a parameter the model does not read: drop the unread roughness.

@@ -1,4 +1,4 @@
-//! The scene manifest (contract.md §4): which fiber materials a scene uses and how to bake
+//! The scene manifest (docs/baker.md, "The manifest"): which fiber materials a scene uses and how to bake
 //! them. Parsed with serde and `deny_unknown_fields`, so every error names the key, its line
 //! and its column.
 //!
@@ -96,15 +96,22 @@ impl<'de> Deserialize<'de> for Source {
     }
 }
 
-/// Table representation (docs/format.md).
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Hash, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Representation {
-    /// Per lobe N_p, θcone_p, v_p over (θi, φ): the non-separable lobe form.
-    #[default]
-    Lobe,
-    /// S_p over (θi, θo, φ).
-    Dense,
+/// Table representation (docs/format.md): the runtime's own enum, written `lobe` or `dense`
+/// in a manifest (default `lobe`).
+pub use fiberlut::Representation;
+
+fn default_representation() -> Representation {
+    Representation::Lobe
+}
+
+fn de_representation<'de, D: Deserializer<'de>>(d: D) -> Result<Representation, D::Error> {
+    let s = String::deserialize(d)?;
+    [Representation::Lobe, Representation::Dense]
+        .into_iter()
+        .find(|r| r.name() == s)
+        .ok_or_else(|| {
+            de::Error::custom(format!("unknown variant `{s}`, expected `lobe` or `dense`"))
+        })
 }
 
 /// A material parameter: one value, or a range baked as a table axis.
@@ -235,7 +242,10 @@ impl<'de> Deserialize<'de> for LobeSelection {
 pub struct MaterialSpec {
     pub name: Spanned<String>,
     pub model: Spanned<Source>,
-    #[serde(default)]
+    #[serde(
+        default = "default_representation",
+        deserialize_with = "de_representation"
+    )]
     pub representation: Representation,
     pub eta: Option<Spanned<ParamValue>>,
     pub beta: Option<Spanned<ParamValue>>,

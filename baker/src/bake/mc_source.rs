@@ -1,4 +1,4 @@
-//! Tables from the Monte Carlo ground truth (physics.md §2.6).
+//! Tables from the Monte Carlo ground truth (docs/theory.md §2.6).
 //!
 //! One simulation per (parameter node, θi node) row, run as its 64 path batches (the work units
 //! of `bake::units`, reduced in batch order by `bake::parts`), with φ bins laid out so that every table

@@ -1,12 +1,12 @@
 //! Lobe form from any model: per lobe, the θo-marginal N_p(θi, φ) and the (θcone_p, v_p)
-//! whose M_c reproduces the lobe's first two sin-moments exactly (physics.md §2.5.5).
+//! whose M_c reproduces the lobe's first two sin-moments exactly (docs/theory.md §2.5.5).
 //!
 //! For a model whose lobes are already N·M_c (deon14, and chiang16 without tilt) this
 //! recovers its parameters exactly; for any other model it is the moment-matched
 //! non-separable approximation the runtime's lobe form can hold.
 
 use fiberlut::longitudinal::fit_moments;
-use fiberlut::{Angles, Rgb};
+use fiberlut::Rgb;
 
 use crate::model::{FiberModel, LobeParams};
 use crate::physics::quadrature::adaptive_gk15;
@@ -26,14 +26,11 @@ pub struct LobeMoments {
 /// quadrature over θo ∈ [−π/2, π/2] (64 initial panels, relative tolerance 1e-9).
 pub fn lobe_moments<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [LobeMoments; 4] {
     let h = core::f64::consts::FRAC_PI_2;
+    let row = model.theta_o_row(theta_i, phi);
     // Per lobe: 3 channels of N, then the mean-weighted sin and sin² moments.
     let v = adaptive_gk15::<20>(
         |theta_o| {
-            let s = model.eval(&Angles {
-                theta_i,
-                theta_o,
-                phi,
-            });
+            let s = row(theta_o);
             let (sin_o, cos_o) = (theta_o.sin(), theta_o.cos().max(0.0));
             let mut out = [0.0; 20];
             for (p, l) in s.lobes.iter().enumerate() {
@@ -71,7 +68,7 @@ pub fn lobe_moments<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -
     })
 }
 
-/// The M_c that reproduces the moments exactly (physics.md §2.5.5).
+/// The M_c that reproduces the moments exactly (docs/theory.md §2.5.5).
 pub fn fit(m: &LobeMoments) -> LobeParams {
     let f = fit_moments(m.mean_sin, m.mean_sin2);
     LobeParams {
@@ -93,8 +90,9 @@ pub fn lobe_form<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [
 mod tests {
     use super::*;
     use crate::model::{LobeValue, Scattering};
+    use crate::FiberParams;
     use fiberlut::longitudinal::mc;
-    use fiberlut::FiberParams;
+    use fiberlut::Angles;
 
     /// A model that is exactly N_p(φ)·M_c(θo | θc_p(θi, φ), v_p(θi, φ)).
     struct Synthetic(FiberParams);

@@ -401,20 +401,13 @@ pub fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), Ta
             job,
             format!(
                 "expected {len} {} node values, got {got} {}",
-                repr_name(job.representation),
+                job.representation.name(),
                 match values {
                     NodeValues::Lobe(_) => "lobe",
                     NodeValues::Dense(_) => "dense",
                 }
             ),
         ))
-    }
-}
-
-fn repr_name(r: Representation) -> &'static str {
-    match r {
-        Representation::Lobe => "lobe",
-        Representation::Dense => "dense",
     }
 }
 

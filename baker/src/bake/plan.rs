@@ -4,7 +4,8 @@
 
 use std::ops::Range;
 
-use fiberlut::{FiberParams, Rgb};
+use crate::FiberParams;
+use fiberlut::Rgb;
 use serde::Serialize;
 use toml::Spanned;
 
@@ -95,10 +96,7 @@ fn ser_source<S: serde::Serializer>(s: &Source, ser: S) -> Result<S::Ok, S::Erro
     })
 }
 fn ser_repr<S: serde::Serializer>(r: &Representation, ser: S) -> Result<S::Ok, S::Error> {
-    ser.serialize_str(match r {
-        Representation::Lobe => "lobe",
-        Representation::Dense => "dense",
-    })
+    ser.serialize_str(r.name())
 }
 fn ser_lobes<S: serde::Serializer>(l: &LobeSelection, ser: S) -> Result<S::Ok, S::Error> {
     match l {

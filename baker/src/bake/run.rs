@@ -10,7 +10,7 @@ use fiberlut::AlignedBytes;
 use serde::Serialize;
 
 use super::cache::{hash_hex, Cache, Entry, OutputRecord};
-use super::manifest::{Format, Manifest, ManifestError, Representation, Source};
+use super::manifest::{Format, Manifest, ManifestError, Source};
 use super::parts::{self, Part};
 use super::plan::{plan, Job, ResolutionChoice};
 use super::tables::{table_spec, NodeValues, Res, Table, TableError};
@@ -298,7 +298,7 @@ impl<'a> Writer<'a> {
         self.reports.push(MaterialReport {
             name: job.name.clone(),
             model: model_name(job),
-            representation: repr_name(job.representation).into(),
+            representation: job.representation.name().into(),
             resolution: "-".into(),
             bytes,
             max_error: None,
@@ -351,7 +351,7 @@ impl<'a> Writer<'a> {
         self.reports.push(MaterialReport {
             name: job.name.clone(),
             model: model_name(job),
-            representation: repr_name(job.representation).into(),
+            representation: job.representation.name().into(),
             resolution: resolution_text(table),
             bytes,
             max_error: err.relative_l2,
@@ -433,13 +433,6 @@ fn dedup_formats(f: &[Format]) -> Vec<Format> {
     v.sort();
     v.dedup();
     v
-}
-
-fn repr_name(r: Representation) -> &'static str {
-    match r {
-        Representation::Lobe => "lobe",
-        Representation::Dense => "dense",
-    }
 }
 
 fn resolution_text(t: &Table) -> String {

@@ -146,8 +146,8 @@ pub fn table_spec(job: &Job, res: Res) -> TableSpec {
         Source::Mc => "mc".to_string(),
     };
     let mut spec = TableSpec::new(&job.name, &model);
-    spec.params = Param::from_fiber_params(&job.base);
-    // Parameters baked as axes are recorded as [lo, hi] (contract.md §3).
+    spec.params = job.base.to_params();
+    // Parameters baked as axes are recorded as [lo, hi] (docs/cli.md).
     for a in &job.axes {
         let (lo, hi) = if a.name == "alpha" {
             (a.lo.to_radians(), a.hi.to_radians())

@@ -13,6 +13,7 @@
 //! defensive mixture q = ½ p_T + ½/(4π) of the table's own sampler and the uniform sphere
 //! (so regions where the table is too dark are still visited), each term weighted by 1/q.
 
+use fiberlut::rng::SplitMix64;
 use fiberlut::{Lod, Lut, Query};
 
 use super::manifest::Source;
@@ -49,15 +50,6 @@ impl HeldOut {
 /// Directions per held-out estimate.
 pub const HELD_OUT_POINTS: usize = 4096;
 
-/// SplitMix64 → uniform [0, 1).
-pub fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// Measure ε of the single-material `.flut` in `bytes` against `job`'s source with
 /// [`HELD_OUT_POINTS`] directions.
 pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
@@ -75,7 +67,7 @@ pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> He
     let Some(mat) = lut.materials().first() else {
         return HeldOut::default();
     };
-    let mut st = seed;
+    let mut st = SplitMix64::new(seed);
     let (mut num, mut den) = (0.0f64, 0.0f64);
     let mut used = 0;
     let fixed_model = if job.axes.is_empty() {
@@ -84,12 +76,12 @@ pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> He
         None
     };
     for _ in 0..points {
-        let theta_i = (2.0 * uniform(&mut st) - 1.0).asin();
+        let theta_i = (2.0 * st.next_f64() - 1.0).asin();
         let (idx_values, table_values): (Vec<f64>, Vec<f32>) = job
             .axes
             .iter()
             .map(|a| {
-                let v = a.lo + (a.hi - a.lo) * uniform(&mut st);
+                let v = a.lo + (a.hi - a.lo) * st.next_f64();
                 (
                     v,
                     if a.name == "alpha" {
@@ -104,11 +96,11 @@ pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> He
             params: &table_values,
             lod: Lod::FULL,
         };
-        let (theta_o, phi) = if uniform(&mut st) < 0.5 {
+        let (theta_o, phi) = if st.next_f64() < 0.5 {
             let u = [
-                uniform(&mut st) as f32,
-                uniform(&mut st) as f32,
-                uniform(&mut st) as f32,
+                st.next_f64() as f32,
+                st.next_f64() as f32,
+                st.next_f64() as f32,
             ];
             match mat.sample(&q, theta_i as f32, u) {
                 Some(s) => (s.theta_o as f64, s.phi as f64),
@@ -116,8 +108,8 @@ pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> He
             }
         } else {
             (
-                (2.0 * uniform(&mut st) - 1.0).asin(),
-                (2.0 * uniform(&mut st) - 1.0) * core::f64::consts::PI,
+                (2.0 * st.next_f64() - 1.0).asin(),
+                (2.0 * st.next_f64() - 1.0) * core::f64::consts::PI,
             )
         };
         let p_t = mat.pdf(&q, theta_i as f32, theta_o as f32, phi as f32) as f64;

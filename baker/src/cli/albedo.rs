@@ -1,5 +1,5 @@
 //! `fiberlut albedo`: per-lobe and total directional albedo ∫ S dωo by quadrature
-//! (contract.md §2, §3).
+//! (docs/cli.md).
 
 use std::collections::BTreeMap;
 

@@ -110,6 +110,7 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
     if let Some((index, count)) = args.shard {
         return run_shard(&args, index, count);
     }
+    let started = std::time::Instant::now();
     let report = bake(
         &args.manifest,
         &BakeOptions {
@@ -155,5 +156,10 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
         }
     }
     println!("max error: S-weighted relative L2 of the table against its source at random non-node points");
+    println!(
+        "time: {:.2} s wall clock for the whole bake on {} threads (per material: the seconds column)",
+        started.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! `fiberlut inspect FILE`: what a table file holds (contract.md §3).
+//! `fiberlut inspect FILE`: what a table file holds (docs/cli.md).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

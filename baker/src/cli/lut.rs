@@ -10,8 +10,8 @@ use fiberlut::format::AxisRole;
 use fiberlut::{Lobe, Lod, Lut, Material, Query};
 use serde::Serialize;
 
-use super::eval::{angles_from_degrees, read_points, write_batch};
 use super::inspect::load;
+use super::points::{angles_from_degrees, read_points, write_batch};
 
 /// Which material of a table, and where in its parameter space.
 #[derive(Args, Debug, Clone, Default)]

@@ -1,4 +1,4 @@
-//! `fiberlut mc`: the Monte Carlo ground truth at one θi (contract.md §2, §3).
+//! `fiberlut mc`: the Monte Carlo ground truth at one θi (docs/cli.md).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -32,7 +32,7 @@ pub struct McArgs {
     /// Bins in |φ| over [0°, 180°].
     #[arg(long = "bins-phi", default_value_t = 36)]
     pub bins_phi: usize,
-    /// Which normal measures the power an interface intercepts: `macro` (physics.md §3.1,
+    /// Which normal measures the power an interface intercepts: `macro` (docs/theory.md §3.1,
     /// energy-exact) or `meso` (the tilted scale faces; reciprocal for any alpha). Equal at
     /// alpha = 0; see docs/mc.md.
     #[arg(long, default_value = "macro", value_parser = ["macro", "meso"])]
@@ -40,7 +40,7 @@ pub struct McArgs {
     /// Write the per-lobe histograms of S (1/sr) to this OpenEXR file.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Print one JSON document (contract.md §3) instead of a table.
+    /// Print one JSON document (docs/cli.md) instead of a table.
     #[arg(long)]
     pub json: bool,
 }

@@ -11,6 +11,7 @@ pub mod lut;
 pub mod mc;
 pub mod merge;
 pub mod params;
+pub mod points;
 pub mod report;
 pub mod sample;
 pub mod stress;

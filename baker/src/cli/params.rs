@@ -1,9 +1,10 @@
-//! Model parameters on the command line (contract.md §2), in degrees, resolved into
+//! Model parameters on the command line (docs/cli.md), in degrees, resolved into
 //! [`FiberParams`] (radians, σa per unit radius).
 
+use crate::FiberParams;
 use anyhow::{bail, Context};
 use clap::Args;
-use fiberlut::{FiberParams, Rgb};
+use fiberlut::Rgb;
 use serde::Serialize;
 
 use crate::model::registry::{ModelKind, ModelOptions};
@@ -124,7 +125,7 @@ pub fn options(h: Option<f64>) -> ModelOptions {
     ModelOptions { h }
 }
 
-/// The resolved parameters as printed in JSON (contract.md §3): angles in degrees; only the
+/// The resolved parameters as printed in JSON (docs/cli.md): angles in degrees; only the
 /// parameters the model reads.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct ParamsJson {

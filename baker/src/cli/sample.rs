@@ -62,10 +62,10 @@ pub fn run(args: SampleArgs) -> anyhow::Result<()> {
         out,
         "theta_o,phi,lobe,pdf,s_r,s_g,s_b,weight_r,weight_g,weight_b"
     )?;
-    let mut st = args.seed;
+    let mut st = fiberlut::rng::SplitMix64::new(args.seed);
     let ti = args.theta_i.to_radians() as f32;
     for _ in 0..args.count {
-        let u = [0, 1, 2].map(|_| crate::bake::verify::uniform(&mut st) as f32);
+        let u = [0, 1, 2].map(|_| st.next_f64() as f32);
         match mat.sample(&q, ti, u) {
             Some(s) => {
                 let lobe = s.lobe.map_or("isotropic", |l| l.name());

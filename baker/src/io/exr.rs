@@ -2,7 +2,7 @@
 //!
 //! Files are lossless (ZIP, 16 scan lines per block), f16 channels, one part ("layer") per
 //! image, written in increasing line order on one thread so the bytes are deterministic
-//! (rust-notes.md: parallel compression and `LineOrder::Unspecified` are not). All
+//! (parallel compression and `LineOrder::Unspecified` make the bytes vary). All
 //! metadata travels in one `Bytes` attribute (type hint `fiberlut/json`) holding UTF-8 JSON:
 //! the exr crate stores custom attributes in a hash map, so two or more would be written in
 //! a random order, and its `Text` panics on characters above U+00FF.
@@ -121,7 +121,7 @@ pub struct ExrFile {
 
 /// Read an EXR file written by [`write_exr`] from memory, refusing files whose declared
 /// pixel data exceeds `budget` bytes *before* any pixel is read (a crafted 817-byte file
-/// once made the exr crate allocate 3.5 GB, rust-notes.md).
+/// once made the exr crate allocate 3.5 GB).
 pub fn read_exr(bytes: &[u8], budget: u64) -> std::result::Result<ExrFile, ExrError> {
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), true)?;
     let mut total: u64 = 0;

@@ -2,7 +2,7 @@
 //!
 //! One single-part scan-line image, width = bins_phi, height = bins_theta_o, f32, ZIP16
 //! (lossless), `LineOrder::Increasing` and a single custom attribute, so the bytes are
-//! reproducible (rust-notes.md, exr traps). Channels `r.R r.G r.B tt.R … res.B` hold S (1/sr)
+//! reproducible (see `crate::io::exr` for why). Channels `r.R r.G r.B tt.R … res.B` hold S (1/sr)
 //! per lobe. Pixel (x, y) covers |φ| ∈ [180°·x/L, 180°·(x+1)/L] and
 //! sin θo ∈ [1 − 2(y+1)/K, 1 − 2y/K]: the top row looks toward the tip. The attribute
 //! `fiberlut_mc` (Text, ASCII) holds the run's parameters as JSON.
@@ -94,7 +94,7 @@ pub fn write_histograms(result: &McResult, path: &Path) -> std::result::Result<(
 mod tests {
     use super::*;
     use crate::mc::{simulate, McConfig};
-    use fiberlut::FiberParams;
+    use crate::FiberParams;
 
     #[test]
     fn round_trip_layout_and_values() {

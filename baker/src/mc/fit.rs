@@ -1,5 +1,5 @@
 //! Lobe parameters from the Monte Carlo: per φ bin, (N_p, θcone_p, v_p) by exact moment
-//! matching of d'Eon's M_c (physics.md §2.5.5). This is the API the baker uses to turn a run
+//! matching of d'Eon's M_c (docs/theory.md §2.5.5). This is the API the baker uses to turn a run
 //! into lobe tables.
 
 use fiberlut::longitudinal::fit_moments;
@@ -14,7 +14,7 @@ pub struct PhiFit {
     pub phi_lo: f64,
     pub phi_hi: f64,
     /// N_p(θi, φ) per unit φ over the full circle (−π, π], RGB: W/(N · 2Δφ), the folded bin
-    /// holding both ±φ; so ∫_{−π}^{π} N_p dφ = Ē_p (physics.md §2.5.5 step 2).
+    /// holding both ±φ; so ∫_{−π}^{π} N_p dφ = Ē_p (docs/theory.md §2.5.5 step 2).
     pub n: Rgb<f64>,
     /// Standard error of the mean of RGB of `n`.
     pub n_stderr: f64,

@@ -1,4 +1,4 @@
-//! The `mc --json` document of contract.md §3.
+//! The `mc --json` document of docs/cli.md.
 //!
 //! Extensions beyond the contract (allowed by it): `params.projection`, `lost_stderr`, `lost_by_cause` (the parts
 //! of `lost` by what ended the paths, plus `weight_complement`; docs/mc.md), `bins_theta_o`, `bins_phi`,

@@ -1,16 +1,16 @@
 //! The rough interface of the Monte Carlo: Beckmann microfacets with Smith masking
-//! (physics.md §3.3), and the small vector algebra the tracer needs.
+//! (docs/theory.md §3.3), and the small vector algebra the tracer needs.
 //!
-//! Choices (physics.md §3.3, §3.7):
+//! Choices (docs/theory.md §3.3, §3.7):
 //! * **Sampling**: Option A, m ∝ D(m) cos θm about the mesonormal ν:
 //!   tan²θm = −β² ln(1 − ξ₁), φm = 2πξ₂ (exact inversion of the Beckmann D·cos CDF).
 //! * **Masking**: the *separable* Smith form G₂(ωin, ωout, m) = G₁(ωin, m) G₁(ωout, m) with the
 //!   exact Beckmann Λ (f64 erfc, not Walter's rational fit), on every interface.
 //! * **Weight** (Walter et al. 2007, Eq. 41): g = |ωin·m| G₂ / (|ωin·ν| |m·ν|), the same for a
 //!   reflection and a refraction; Fresnel is applied by choosing the event with probability F.
-//!   Power (particle) tracing carries no η² radiance factors (physics.md §3.2).
+//!   Power (particle) tracing carries no η² radiance factors (docs/theory.md §3.2).
 
-/// A 3-vector in the fiber frame (a, b, u) of physics.md §1.1.
+/// A 3-vector in the fiber frame (a, b, u) of docs/theory.md §1.1.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct V3(pub f64, pub f64, pub f64);
 
@@ -91,7 +91,7 @@ pub fn smith_lambda(cos_w: f64, beta: f64) -> f64 {
 }
 
 /// Smith's G₁ = 1/(1 + Λ) for a direction on the correct side of both m and ν (the χ⁺ factor
-/// of physics.md §3.3 is checked by the caller).
+/// of docs/theory.md §3.3 is checked by the caller).
 #[inline(always)]
 pub fn smith_g1(cos_w: f64, beta: f64) -> f64 {
     1.0 / (1.0 + smith_lambda(cos_w, beta))
@@ -105,7 +105,7 @@ pub fn reflect(w: V3, m: V3, c: f64) -> V3 {
 
 /// Refraction of `w` (pointing away from the surface, on m's side, c = w·m > 0) through a
 /// facet m with relative index `eta` = n_t/n_i, given the transmitted cosine `ct`:
-/// ω_t = −w/η + (c/η − c_t) m (physics.md §3.2).
+/// ω_t = −w/η + (c/η − c_t) m (docs/theory.md §3.2).
 #[inline(always)]
 pub fn refract(w: V3, m: V3, c: f64, ct: f64, eta: f64) -> V3 {
     let inv = 1.0 / eta;
@@ -133,7 +133,7 @@ mod tests {
         }
     }
 
-    /// ∫ D(m) ⟨ω·m⟩ dm = (ω·ν)(1 + Λ(ω)) (physics.md §3.7): with m ∝ D cos θm this is
+    /// ∫ D(m) ⟨ω·m⟩ dm = (ω·ν)(1 + Λ(ω)) (docs/theory.md §3.7): with m ∝ D cos θm this is
     /// E[⟨ω·m⟩/cos θm] = cos θω (1 + Λ). It checks the sampler and Λ against each other.
     #[test]
     fn projected_area_identity() {

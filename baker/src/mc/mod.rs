@@ -1,14 +1,14 @@
 //! The Monte Carlo ground truth: light in an explicit rough dielectric cylinder
-//! (physics.md §3).
+//! (docs/theory.md §3).
 //!
-//! * [`path`]: the tracer (one path; physics.md §3.2), with the interface of [`microfacet`]
-//!   (Beckmann D·cos sampling, separable Smith masking, Walter's weight; physics.md §3.3).
+//! * [`path`]: the tracer (one path; docs/theory.md §3.2), with the interface of [`microfacet`]
+//!   (Beckmann D·cos sampling, separable Smith masking, Walter's weight; docs/theory.md §3.3).
 //! * [`simulate`]: N paths at one θi, in parallel and bit-identical for any thread count: a
 //!   counter-based RNG ([`rng`]) keyed by (seed, θi, path index), 64 fixed batches reduced in
-//!   batch order (rust-notes.md, rayon recipe).
+//!   batch order (rayon's reduction order is not fixed, so the batches are summed in order).
 //! * [`McResult`]: per-lobe albedo with batch-means standard errors, per-φ-bin moments and
-//!   per-lobe 2-D histograms of S (physics.md §3.5); [`fit`] turns the moments into lobe
-//!   parameters (N_p, θcone_p, v_p) (physics.md §2.5.5); [`json`] and [`exr_out`] write them.
+//!   per-lobe 2-D histograms of S (docs/theory.md §3.5); [`fit`] turns the moments into lobe
+//!   parameters (N_p, θcone_p, v_p) (docs/theory.md §2.5.5); [`json`] and [`exr_out`] write them.
 //!
 //! Weights and tallies are RGB: one path, three channel throughputs (absorption is the only
 //! colour-dependent factor). The φ-moment tallies weight each exit by the *mean of RGB* of its
@@ -21,13 +21,14 @@ pub mod microfacet;
 pub mod path;
 pub mod rng;
 
-use fiberlut::{FiberParams, InvalidInput, Lobe};
+use crate::FiberParams;
+use fiberlut::{InvalidInput, Lobe};
 use rayon::prelude::*;
 
 use path::{trace, Cause, Projection, Scene};
 use rng::PathRng;
 
-/// Number of batches for the batch-means standard errors (physics.md §3.5 asks for ≥ 32).
+/// Number of batches for the batch-means standard errors (docs/theory.md §3.5 asks for ≥ 32).
 pub const BATCHES: usize = 64;
 /// Largest accepted number of bins along one histogram axis.
 pub const MAX_BINS: usize = 4096;
@@ -62,7 +63,7 @@ pub struct McConfig {
     /// Bins in the folded azimuth |φ| over [0, π].
     pub bins_phi: usize,
     /// Which normal measures the power an interface intercepts ([`Projection`]; default
-    /// `Macro`, the geometry of physics.md §3.1).
+    /// `Macro`, the geometry of docs/theory.md §3.1).
     pub projection: Projection,
 }
 
@@ -80,7 +81,7 @@ impl McConfig {
         }
     }
 
-    /// Check every field (contract.md §1); the error names the parameter.
+    /// Check every field (docs/conventions.md); the error names the parameter.
     pub fn validate(&self) -> Result<(), McError> {
         if !self.theta_i.is_finite()
             || self.theta_i.abs() > core::f64::consts::FRAC_PI_2 * (1.0 + 1e-15)
@@ -166,7 +167,7 @@ impl McResult {
         (pi * j as f64 / l, pi * (j + 1) as f64 / l)
     }
     /// Exact solid angle of a (sin θo, |φ|) bin: Δsin θ · Δφ, doubled because the folded bin
-    /// holds both +φ and −φ (physics.md §3.5).
+    /// holds both +φ and −φ (docs/theory.md §3.5).
     pub fn bin_solid_angle(&self) -> f64 {
         2.0 * (2.0 / self.config.bins_theta_o as f64)
             * (core::f64::consts::PI / self.config.bins_phi as f64)
@@ -288,7 +289,7 @@ fn run_batch(
     let mut since = 0u64;
     for i in range {
         let mut rng = PathRng::new(cfg.seed, theta_bits, i);
-        // h ~ U[−1, 1) (physics.md §3.1).
+        // h ~ U[−1, 1) (docs/theory.md §3.1).
         let h = 2.0 * rng.uniform() - 1.0;
         let o = trace(scene, h, &mut rng);
         for c in 0..3 {
@@ -448,7 +449,7 @@ fn mean_se(sum: f64, sum_sq: f64, nf: f64) -> f64 {
     ((sum_sq / nf - (sum / nf).powi(2)).max(0.0) / nf).sqrt()
 }
 
-/// Solid angle of a folded histogram bin, Ω_B = 2 · (2/K) · (π/L) (physics.md §3.5).
+/// Solid angle of a folded histogram bin, Ω_B = 2 · (2/K) · (π/L) (docs/theory.md §3.5).
 fn bin_solid_angle(kk: usize, ll: usize) -> f64 {
     2.0 * (2.0 / kk as f64) * (core::f64::consts::PI / ll as f64)
 }
@@ -477,7 +478,7 @@ pub fn phi_bins(phi_w: &[[f64; 3]], phi_m: &[[f64; 4]], ll: usize, nf: f64) -> [
     })
 }
 
-/// Per lobe, S = (1/N) Σ w / Ω_B per (sin θo, φ) bin (physics.md §3.5), from the histogram
+/// Per lobe, S = (1/N) Σ w / Ω_B per (sin θo, φ) bin (docs/theory.md §3.5), from the histogram
 /// sums of a run of `nf` paths (layout of [`Tally::hist`]).
 pub fn hist_values(hist: &[[f64; 3]], kk: usize, ll: usize, nf: f64) -> [Vec<[f64; 3]>; 4] {
     let omega = bin_solid_angle(kk, ll);

@@ -1,11 +1,11 @@
-//! One light path through the explicit rough dielectric cylinder (physics.md §3.1–§3.2).
+//! One light path through the explicit rough dielectric cylinder (docs/theory.md §3.1–§3.2).
 //!
-//! Frame (physics.md §1.1): (a, b, u) = (x, y, z), u the fiber axis root → tip, radius 1.
+//! Frame (docs/theory.md §1.1): (a, b, u) = (x, y, z), u the fiber axis root → tip, radius 1.
 //! The beam arrives from ωi = (cos θi, 0, sin θi); a path starts at offset h ∈ [−1, 1] on the
 //! entry point P₀ = (√(1 − h²), −h, ·) (the axial coordinate is irrelevant by translation
 //! invariance). Every interface uses the mesonormal of the *same physical tilt*,
 //! n_a(P) = cos a·n(P) + sin a·u with n(P) the outward radial normal and a = −alpha
-//! (contract.md §1: alpha > 0 leans the scales toward the root).
+//! (docs/conventions.md: alpha > 0 leans the scales toward the root).
 
 use crate::physics::fresnel::{fresnel_dielectric, refracted_cos};
 
@@ -33,7 +33,7 @@ pub struct Scene {
 
 /// Which normal measures the power an interface intercepts.
 ///
-/// * `Macro` (default; physics.md §3.1–§3.2): the smooth cylinder with its uniform h, so the
+/// * `Macro` (default; docs/theory.md §3.1–§3.2): the smooth cylinder with its uniform h, so the
 ///   power on a surface element is ∝ ωin·n and the facets around n_a share all of it. Energy is
 ///   accounted exactly, but for alpha ≠ 0 the result is not reciprocal: the per-point kernel is
 ///   (ωin·n) f (ωout·n_a), whose reverse is (ωout·n) f (ωin·n_a) (the shading-normal
@@ -96,7 +96,7 @@ pub struct Outcome {
 /// Why a path ended without an exit (docs/mc.md, "What is lost").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Cause {
-    /// ωin·n_a ≤ 0: the back of a tilted scale (physics.md §3.7).
+    /// ωin·n_a ≤ 0: the back of a tilted scale (docs/theory.md §3.7).
     BackFacingScale = 0,
     /// ωin·m ≤ 0: a sampled facet seen from behind.
     FacetBehind = 1,
@@ -159,13 +159,13 @@ fn add_scaled(acc: &mut [f64; 3], w: &[f64; 3], s: f64) {
     }
 }
 
-/// Trace one path (physics.md §3.2, "particle/power tracing", throughput w starts at 1).
+/// Trace one path (docs/theory.md §3.2, "particle/power tracing", throughput w starts at 1).
 ///
 /// Energy bookkeeping: at an interface of weight g the throughput becomes w·g and w·(1 − g) is
 /// added to `lost`; a terminated path adds its whole w. So for σa = 0, Σ exits + Σ lost = N to
 /// rounding, path by path. With Option A sampling (microfacet.rs) g fluctuates around its mean
 /// and can exceed 1 at grazing incidence, so a single path's lost contribution can be negative;
-/// its *expectation* is exactly the single-scattering Smith loss of physics.md §3.7.
+/// its *expectation* is exactly the single-scattering Smith loss of docs/theory.md §3.7.
 #[inline]
 pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
     let mut w = [1.0f64; 3];
@@ -176,7 +176,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
     let mut d = scene.omega_i.flip();
     let mut p: u32 = 0;
     loop {
-        // Outward mesonormal n_a = cos a·n + sin a·u (physics.md §3.1).
+        // Outward mesonormal n_a = cos a·n + sin a·u (docs/theory.md §3.1).
         let n_out = V3(scene.cos_a * px, scene.cos_a * py, scene.sin_a);
         let inside = p > 0;
         // ν: the mesonormal on the incident side; η_rel = n_t / n_i.
@@ -188,7 +188,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         let w_in = d.flip();
         let c_in = w_in.dot(nu);
         if c_in <= 0.0 {
-            // The back of a tilted scale (physics.md §3.7, "tilt-induced invisibility").
+            // The back of a tilted scale (docs/theory.md §3.7, "tilt-induced invisibility").
             return stop(lost, w, Cause::BackFacingScale);
         }
         let (m, cos_m) = sample_beckmann(nu, scene.beta, rng.uniform(), rng.uniform());
@@ -205,7 +205,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
             _ => (reflect(w_in, m, c), true),
         };
         // The outgoing direction must lie on the mesosurface side its event implies
-        // (physics.md §3.2): above for a reflection, below for a refraction.
+        // (docs/theory.md §3.2): above for a reflection, below for a refraction.
         let c_out = w_out.dot(nu);
         if (reflected && c_out <= 0.0) || (!reflected && c_out >= 0.0) {
             let cause = if p == 0 {
@@ -245,7 +245,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
             // Leaving the fiber. A direction into the macro-surface would hit the fiber again
             // at once: multiple bounces on the microsurface are outside the single-scattering
             // model, so it is lost. This is the reverse of the entry condition ωi·n > 0, so
-            // it keeps the simulation reciprocal (physics.md §1.4c).
+            // it keeps the simulation reciprocal (docs/theory.md §1.4c).
             if w_out.0 * px + w_out.1 * py <= 0.0 {
                 return stop(lost, w, Cause::ReEntering);
             }
@@ -260,7 +260,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
             return stop(lost, w, Cause::SegmentCap);
         }
         // Travel inside along the chord: t = −2 (P·d⊥)/|d⊥|² is the 3-D length because d is a
-        // unit vector (physics.md §3.2). P·d⊥ ≥ 0 means the ray, although below the tilted
+        // unit vector (docs/theory.md §3.2). P·d⊥ ≥ 0 means the ray, although below the tilted
         // mesosurface, points out of the circle: the scale geometry is inconsistent there, and
         // the path is lost (never happens at a = 0).
         d = w_out;
@@ -287,7 +287,7 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
 mod tests {
     use super::*;
 
-    /// The smooth tilted R exit at offset h is the mirror of ωi about n_a (physics.md §2.5.1):
+    /// The smooth tilted R exit at offset h is the mirror of ωi about n_a (docs/models.md "R: the published lobe"):
     /// sin θr = −sin θi + 2(ωi·n_a) sin a.
     #[test]
     fn smooth_tilted_mirror() {

@@ -1,21 +1,22 @@
 //! Shared numerics of the three analytic baseline models (`chiang16`, `deon11`,
 //! `marschner03`): the parameter error type, the h-average rule, graded composite
 //! Gauss–Legendre rules that resolve narrow lobes, the albedo quadrature of a per-h
-//! integrand, and pbrt's own I₀ approximations (for cross-checks only).
+//! integrand.
 //!
 //! Nothing here is physics: the formulas live in [`crate::physics`] and in
 //! [`fiberlut::longitudinal`].
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
-use fiberlut::{wrap_angle, FiberParams, Rgb};
+use crate::FiberParams;
+use fiberlut::{wrap_angle, Rgb};
 
 use crate::model::{LobeAlbedo, Scattering};
 use crate::physics::quadrature::GaussLegendre;
 
 pub use super::ModelError;
 
-/// Validate the parameters (contract.md §1) and, if given, a near-field offset.
+/// Validate the parameters (docs/conventions.md) and, if given, a near-field offset.
 pub fn validate(params: &FiberParams, h: Option<f64>) -> Result<(), ModelError> {
     params.validate()?;
     if let Some(h) = h {
@@ -203,35 +204,6 @@ pub fn integrate_sphere(
     out
 }
 
-/// pbrt's I₀: the 10-term power series Σ_{i<10} x^{2i} / (4^i (i!)²) (pbrt-v4
-/// `util/math.h` `I0`), in f64. Accurate to 3e-7 at x = 5, −0.32% at 10, −2% at 12
-/// (physics.md §4.1). For cross-checking against pbrt only.
-pub fn pbrt_i0(x: f64) -> f64 {
-    let mut val = 0.0;
-    let mut x2i = 1.0;
-    let mut ifact = 1.0f64;
-    let mut i4 = 1.0;
-    for i in 0..10 {
-        if i > 1 {
-            ifact *= i as f64;
-        }
-        val += x2i / (i4 * ifact * ifact);
-        x2i *= x * x;
-        i4 *= 4.0;
-    }
-    val
-}
-
-/// pbrt's ln I₀: x + ½(−ln 2π + ln(1/x) + 1/(8x)) for x > 12 (one asymptotic term with the
-/// wrong coefficient, physics.md §4.1), else ln of [`pbrt_i0`]. For cross-checking only.
-pub fn pbrt_log_i0(x: f64) -> f64 {
-    if x > 12.0 {
-        x + 0.5 * (-(2.0 * PI).ln() + (1.0 / x).ln() + 1.0 / (8.0 * x))
-    } else {
-        pbrt_i0(x).ln()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,15 +273,6 @@ mod tests {
     }
 
     #[test]
-    fn pbrt_i0_matches_reference_table() {
-        // physics.md §5.2: series10 relative error −3.2e-3 at x = 10; pbrt LogI0 abs errors.
-        let exact10 = 2815.71662847;
-        assert!(((pbrt_i0(10.0) - exact10) / exact10 + 3.2e-3).abs() < 1e-4);
-        assert!((pbrt_log_i0(20.0) - 17.5896104282 + 3.3e-3).abs() < 1e-4);
-        assert!((pbrt_log_i0(1.0) - 0.235914358507).abs() < 1e-10);
-    }
-
-    #[test]
     fn error_names_parameter() {
         let p = FiberParams {
             eta: 0.9,
@@ -323,7 +286,7 @@ mod tests {
         assert!(e.to_string().contains("invalid h"));
     }
 
-    /// Acceptance: no NaN/Inf (and no negative value) from any model on a grid of extreme
+    /// no NaN/Inf (and no negative value) from any model on a grid of extreme
     /// but valid inputs: θ = ±90°, φ ∈ {0, ±180°}, β_m, β_n ∈ {1e-3, 1}, |α| up to 10°,
     /// η ∈ {1.01, 3}, σa ∈ {0, 1e3}; chiang16 also in the near field at h ∈ {−1, 0, 1}.
     #[test]
@@ -391,7 +354,7 @@ mod tests {
         assert_eq!(checked, 48 * 6 * 100);
     }
 
-    /// Acceptance: invalid parameters give an error naming the parameter, for every model.
+    /// invalid parameters give an error naming the parameter, for every model.
     #[test]
     fn invalid_params_are_named() {
         use crate::model::chiang16::Chiang16;

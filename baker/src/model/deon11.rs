@@ -1,5 +1,5 @@
 //! `deon11`: d'Eon, Francois, Hill, Letteri & Aubry 2011, "An Energy-Conserving Hair
-//! Reflectance Model" (EGSR 2011), as Tungsten's `HairBcsdf` implements it (physics.md §2.2):
+//! Reflectance Model" (EGSR 2011), as Tungsten's `HairBcsdf` implements it (docs/theory.md §2.2):
 //!
 //!   S(θi, θo, φ) = Σ_{p=0}^{2} M_p(θo | θc,p, v_p) N_p(θd, φ) + M_3(θo | −θi, v_3) N_3(θd),
 //!
@@ -30,19 +30,19 @@
 
 use core::f64::consts::PI;
 
-use fiberlut::longitudinal::{self, V_MIN};
-use fiberlut::{wrap_angle, Angles, FiberParams, Rgb};
+use crate::FiberParams;
+use fiberlut::longitudinal;
+use fiberlut::{wrap_angle, Angles, Rgb};
 
-use crate::model::baseline::{integrate_sphere, validate, LobeShape, ModelError, OffsetRule};
+use crate::model::baseline::{validate, LobeShape, ModelError, OffsetRule};
 use crate::model::chiang16::{logistic_scale, longitudinal_variances, tilted_cone};
-use crate::model::{FiberModel, LobeAlbedo, LobeValue, Scattering};
+use crate::model::far_field::{
+    far_field_albedo, far_field_eval, graded_albedo_at, near_field_eval, Longitudinal, NearField,
+};
+use crate::model::{FiberModel, LobeAlbedo, Scattering};
 use crate::physics::attenuation::attenuations;
 use crate::physics::azimuthal::wrapped_gaussian;
 use crate::physics::geometry::Entry;
-
-/// Gauss–Legendre nodes in γ of the h-average in [`FiberModel::albedo`] (see
-/// [`crate::model::chiang16::ALBEDO_OFFSET_NODES`] for the measurement behind 32).
-pub const ALBEDO_OFFSET_NODES: usize = 32;
 
 /// Minimum γ panels of the far-field h-rule (see [`Deon11::new`]).
 pub const MIN_PANELS: usize = 32;
@@ -90,17 +90,25 @@ impl Deon11 {
         self.sigma_n
     }
 
-    fn longitudinal(&self, theta_i: f64, theta_o: f64) -> [(f64, f64, f64); 4] {
+    /// The integrand of the h-average at offset `h`: M_p(θo) A_p(h; θd) D(φ − Φ_p(h; θd))
+    /// per lobe, so that S = ½∫₋₁¹ (this) dh.
+    pub fn eval_at(&self, a: &Angles<f64>, h: f64) -> Scattering {
+        near_field_eval(self, a, h)
+    }
+}
+
+impl NearField for Deon11 {
+    fn longitudinal(&self, theta_i: f64, theta_o: f64) -> Longitudinal {
         core::array::from_fn(|p| {
             let c = tilted_cone(theta_i, p, self.params.alpha);
             (c, self.v[p], longitudinal::mc(theta_o, c, self.v[p]))
         })
     }
 
-    /// The smooth-fiber quantities at offset h and difference angle θd.
-    fn azimuthal_terms(&self, h: f64, theta_d: f64, phi: f64) -> [Rgb<f64>; 4] {
+    /// The smooth-fiber quantities at offset h and the difference angle θd = (θo − θi)/2.
+    fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
         let eta = self.params.eta;
-        let e = Entry::new(h, eta, theta_d);
+        let e = Entry::new(h, eta, 0.5 * (theta_o - theta_i));
         let ap = attenuations(&e, eta, self.params.sigma_a);
         core::array::from_fn(|p| {
             if p < 3 {
@@ -111,63 +119,25 @@ impl Deon11 {
         })
     }
 
-    /// The integrand of the h-average at offset `h`: M_p(θo) A_p(h; θd) D(φ − Φ_p(h; θd))
-    /// per lobe, so that S = ½∫₋₁¹ (this) dh.
-    pub fn eval_at(&self, a: &Angles<f64>, h: f64) -> Scattering {
-        let lon = self.longitudinal(a.theta_i, a.theta_o);
-        let n = self.azimuthal_terms(h, 0.5 * (a.theta_o - a.theta_i), a.phi);
-        pack(lon, n)
-    }
+    const AZIMUTHAL_READS_THETA_O: bool = true;
 
     /// Per-lobe albedo of [`Deon11::eval_at`] at offset `h`, by the graded quadrature of
-    /// [`integrate_sphere`]: θo panels around the cones at √v_p, φ panels around
-    /// Φ_p(h; θd(θo)) at σ_N (recomputed for every θo node).
-    pub fn albedo_at(&self, theta_i: f64, h: f64) -> LobeAlbedo {
-        let theta_lobes: Vec<LobeShape> = (0..4)
-            .map(|p| LobeShape {
-                center: tilted_cone(theta_i, p, self.params.alpha),
-                scale: self.v[p].max(V_MIN).sqrt(),
-                reach: 10.0,
-            })
-            .collect();
+    /// [`graded_albedo_at`]: φ panels around Φ_p(h; θd(θo)) at σ_N (recomputed for every
+    /// θo node).
+    fn albedo_at(&self, theta_i: f64, h: f64) -> LobeAlbedo {
         let eta = self.params.eta;
-        integrate_sphere(
-            &theta_lobes,
-            |theta_o| {
-                let e = Entry::new(h, eta, 0.5 * (theta_o - theta_i));
-                (0..3)
-                    .map(|p| LobeShape {
-                        center: wrap_angle(e.phi(p)),
-                        scale: self.sigma_n,
-                        reach: 10.0,
-                    })
-                    .collect()
-            },
-            |theta_o, phi| {
-                self.eval_at(
-                    &Angles {
-                        theta_i,
-                        theta_o,
-                        phi,
-                    },
-                    h,
-                )
-            },
-        )
+        let shape = (self.params.alpha, self.v);
+        graded_albedo_at(self, theta_i, h, shape, |theta_o| {
+            let e = Entry::new(h, eta, 0.5 * (theta_o - theta_i));
+            (0..3)
+                .map(|p| LobeShape {
+                    center: wrap_angle(e.phi(p)),
+                    scale: self.sigma_n,
+                    reach: 10.0,
+                })
+                .collect()
+        })
     }
-}
-
-fn pack(lon: [(f64, f64, f64); 4], n: [Rgb<f64>; 4]) -> Scattering {
-    let mut out = Scattering::default();
-    for (p, l) in out.lobes.iter_mut().enumerate() {
-        let (c, v, m) = lon[p];
-        *l = LobeValue {
-            value: n[p] * m,
-            cone: Some(c),
-            variance: Some(v),
-        };
-    }
-    out
 }
 
 impl FiberModel for Deon11 {
@@ -180,38 +150,22 @@ impl FiberModel for Deon11 {
     }
 
     fn eval(&self, a: &Angles<f64>) -> Scattering {
-        let lon = self.longitudinal(a.theta_i, a.theta_o);
-        let theta_d = 0.5 * (a.theta_o - a.theta_i);
-        let mut n = [Rgb::zero(); 4];
-        for &(h, w) in &self.rule.nodes {
-            for (acc, x) in n.iter_mut().zip(self.azimuthal_terms(h, theta_d, a.phi)) {
-                *acc += x * w;
-            }
-        }
-        pack(lon, n)
+        far_field_eval(self, &self.rule, a)
     }
 
-    /// ½∫ albedo_at(θi, h) dh with [`ALBEDO_OFFSET_NODES`] Gauss–Legendre nodes in γ, using
-    /// only h > 0 twice (the integrand is mirror-symmetric: S(h, φ) = S(−h, −φ)). By linearity
-    /// this is the albedo of the far field with the h-integral moved outermost.
+    /// [`far_field_albedo`].
     fn albedo(&self, theta_i: f64) -> LobeAlbedo {
-        let mut out = [Rgb::zero(); 4];
-        for &(h, w) in &OffsetRule::new(1, ALBEDO_OFFSET_NODES).nodes {
-            if h > 0.0 {
-                for (o, x) in out.iter_mut().zip(self.albedo_at(theta_i, h)) {
-                    *o += x * (2.0 * w);
-                }
-            }
-        }
-        out
+        far_field_albedo(self, theta_i)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::chiang16::tests::{Rng, BETAS, FURNACE_THETA_DEG};
+    use crate::model::checks::assert_mirror_symmetric;
+    use crate::model::chiang16::tests::{BETAS, FURNACE_THETA_DEG};
     use crate::model::{integrate_albedo, AlbedoQuadrature};
+    use fiberlut::rng::SplitMix64;
 
     fn params(beta_m: f64, beta_n: f64) -> FiberParams {
         FiberParams {
@@ -224,7 +178,7 @@ mod tests {
         }
     }
 
-    /// Acceptance (as specified): white furnace, σa = 0, α = 0, θi ∈ {0, 30, 60, 85}°,
+    /// White furnace, σa = 0, α = 0, θi ∈ {0, 30, 60, 85}°,
     /// β_m, β_n ∈ {0.1, …, 0.9}: total albedo = 1 ± 1e-2.
     ///
     /// FAILS for this model as specified (attenuation at θd): the worst case is W = 0.7518 at
@@ -271,7 +225,7 @@ mod tests {
         }
     }
 
-    /// Where the acceptance tolerance holds: θi ∈ {0°, 30°} over the whole roughness grid
+    /// Where the furnace tolerance holds: θi ∈ {0°, 30°} over the whole roughness grid
     /// (docs/models.md gives every cell of the full grid; it fails at 60° and 85° for wide
     /// lobes).
     #[test]
@@ -301,7 +255,7 @@ mod tests {
     }
 
     /// As the longitudinal lobes narrow, θd → −θi over them and the furnace becomes exact
-    /// (σa = 0, α = 0, β_m = 0.02, every θi of the acceptance grid).
+    /// (σa = 0, α = 0, β_m = 0.02, every θi of the furnace grid).
     #[test]
     fn furnace_exact_in_narrow_limit() {
         for &t in &FURNACE_THETA_DEG {
@@ -342,7 +296,7 @@ mod tests {
     /// `eval_at`.
     #[test]
     fn h_rule_converged() {
-        let mut rng = Rng(11);
+        let mut rng = SplitMix64::new(11);
         for &bn in &[0.1, 0.3, 0.8] {
             let mut p = params(0.2, bn);
             p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
@@ -352,9 +306,9 @@ mod tests {
             fine.rule = OffsetRule::new(4 * m.rule.nodes.len() / 8, 8);
             for _ in 0..100 {
                 let a = Angles::new(
-                    (rng.next() - 0.5) * 3.0,
-                    (rng.next() - 0.5) * 3.0,
-                    (rng.next() - 0.5) * 6.2,
+                    (rng.next_f64() - 0.5) * 3.0,
+                    (rng.next_f64() - 0.5) * 3.0,
+                    (rng.next_f64() - 0.5) * 6.2,
                 )
                 .unwrap();
                 let (x, y) = (m.eval(&a).total(), fine.eval(&a).total());
@@ -375,33 +329,18 @@ mod tests {
         }
     }
 
-    /// Acceptance: S(φ) = S(−φ).
+    /// S(φ) = S(−φ), with tilt and absorption.
     #[test]
     fn mirror_symmetry() {
-        let mut rng = Rng(5);
         let mut p = params(0.25, 0.35);
         p.alpha = 4f64.to_radians();
         p.sigma_a = Rgb::new(0.2, 0.6, 1.4);
         let m = Deon11::new(p).unwrap();
-        for _ in 0..50 {
-            let (ti, to, phi) = (
-                (rng.next() - 0.5) * 3.1,
-                (rng.next() - 0.5) * 3.1,
-                (rng.next() - 0.5) * 6.2,
-            );
-            let x = m.eval(&Angles::new(ti, to, phi).unwrap());
-            let y = m.eval(&Angles::new(ti, to, -phi).unwrap());
-            for l in 0..4 {
-                for c in 0..3 {
-                    let (u, w) = (x.lobes[l].value.0[c], y.lobes[l].value.0[c]);
-                    assert!((u - w).abs() <= 1e-12 * u.abs() + 1e-300, "{u} vs {w}");
-                }
-            }
-        }
+        assert_mirror_symmetric(&m, 5, 50, 1e-12);
     }
 
     /// With θo = −θi (θd = −θi) the azimuthal lobes integrate to the smooth-fiber energies of
-    /// physics.md §5.4 (N_p uses A_p at θd): checks Entry-at-θd, the ½ and the residual.
+    /// docs/theory.md §5.4 (N_p uses A_p at θd): checks Entry-at-θd, the ½ and the residual.
     #[test]
     fn azimuthal_energy_matches_physics_5_4() {
         let mut p = params(0.3, 0.3);

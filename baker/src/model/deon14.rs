@@ -1,8 +1,8 @@
 //! `deon14`: the non-separable fiber scattering model of d'Eon, Marschner and Hanika
 //! (SIGGRAPH 2014 talk, "A Fiber Scattering Model with Non-Separable Lobes"), as
-//! reconstructed in physics.md §2.5 and derived in docs/models.md (section `deon14`).
+//! reconstructed in docs/theory.md §2.5 and derived in docs/models.md (section `deon14`).
 //!
-//! Every lobe p ∈ {R, TT, TRT, res} has the form (energy form, contract.md §1)
+//! Every lobe p ∈ {R, TT, TRT, res} has the form (energy form, docs/conventions.md)
 //!
 //!   S_p(θi, θo, φ) = N_p(θi, φ) · M_c(θo | θcone_p(θi, φ), v_p(θi, φ)),
 //!
@@ -11,9 +11,9 @@
 //! triples ([`LobeParams`]) are all a table needs to store.
 //!
 //! * **R**: the published closed forms, θcone_R = −arcsin(sin θi − 2 sin a (cos(φ/2) cos a
-//!   cos θi + sin a sin θi)) with a = −alpha (contract.md §1: positive alpha leans the scale
+//!   cos θi + sin a sin θi)) with a = −alpha (docs/conventions.md: positive alpha leans the scale
 //!   normals toward the root), and √v_R = √2 β cos(φ/2), floored (see [`v_floor`]).
-//! * **TT, TRT**: first-order normal-perturbation analysis (physics.md §2.5.2–2.5.3): for each
+//! * **TT, TRT**: first-order normal-perturbation analysis (docs/models.md "TT and TRT: cone and variance"): for each
 //!   offset h, the exit cone θ_k(h) and variance v_k(h) of the linearized specular chain,
 //!   mixed over h with the rough azimuthal weights w(h) = A_p(h) D(φ − Φ_p(h)).
 //! * **N_p** (p ≤ 2): ½ ∫ A_p(h) D(φ − Φ_p(h); σ_p(h)) dh, D a wrapped Gaussian whose width
@@ -30,8 +30,9 @@ use core::f64::consts::{FRAC_PI_2, PI};
 use std::cell::RefCell;
 use std::rc::Rc;
 
+use crate::FiberParams;
 use fiberlut::longitudinal;
-use fiberlut::{wrap_angle, Angles, FiberParams, InvalidInput, Lobe, Rgb};
+use fiberlut::{wrap_angle, Angles, InvalidInput, Lobe, Rgb};
 
 use super::{FiberModel, LobeAlbedo, LobeValue, Scattering};
 use crate::physics::attenuation::attenuations;
@@ -56,11 +57,11 @@ impl Default for Deon14Options {
 }
 
 /// Floor of every lobe variance, radians²: max((1e-5 β)², `longitudinal::V_MIN`)
-/// (physics.md §4.6).
+/// (docs/theory.md §4.6).
 ///
 /// It matters only for R near φ = π, where the seed's √v_R = √2 β cos(φ/2) goes to 0 while
 /// N_R does not (the rough N_R is a convolution and stays positive through φ = π). The true
-/// lobe there keeps a width of second order in β (physics.md §2.5.1, MC at β = 0.2); the
+/// lobe there keeps a width of second order in β (docs/models.md "R: the published lobe", MC at β = 0.2); the
 /// floor keeps S finite and is reached only within |cos(φ/2)| < 7.1e-6 of φ = π. It is kept
 /// that small so that the seed's width √v_R, linear in cos(φ/2), stays linear up to φ = π:
 /// tables interpolate √v linearly, and a wider floor would put a kink inside the last φ
@@ -84,7 +85,7 @@ const KERNEL_FLOOR: f64 = 1.0;
 const SIGMA_MIN: f64 = 1e-9;
 
 /// Physics-convention tilt: the axial lean of the outward mesonormal, positive toward +u
-/// (tip). Contract alpha is positive toward the root, so this is −alpha (contract.md §1).
+/// (tip). Contract alpha is positive toward the root, so this is −alpha (docs/conventions.md).
 fn lean(alpha: f64) -> f64 {
     -alpha
 }
@@ -294,7 +295,7 @@ impl Deon14 {
 
     /// The seed's R cone: θcone_R = −arcsin(sin θi − 2 sin a (cos(φ/2) cos a cos θi +
     /// sin a sin θi)), a = −alpha: the exact mirror of ωi about the tilted mesonormal at
-    /// γ = φ/2 (physics.md §2.5.1).
+    /// γ = φ/2 (docs/models.md "R: the published lobe").
     pub fn r_cone(&self, theta_i: f64, phi: f64) -> f64 {
         let a = self.lean();
         let (sa, ca) = a.sin_cos();

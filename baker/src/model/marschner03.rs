@@ -1,10 +1,10 @@
 //! `marschner03`: Marschner, Jensen, Cammarano, Worley & Hanrahan 2003, "Light Scattering
-//! from Human Hair Fibers" (SIGGRAPH 2003), as published, for comparison (physics.md §2.1):
+//! from Human Hair Fibers" (SIGGRAPH 2003), as published, for comparison (docs/theory.md §2.1):
 //!
 //!   S_M(θi, θo, φ) = Σ_{p ∈ {R, TT, TRT}} M_p(θh) N_p(θd, φ) / cos²θd,
 //!
 //! with θh = (θi + θo)/2, θd = (θo − θi)/2. Returned in the project's energy form
-//! (contract.md §1) as S = ½ cos θo · S_M: M_p is a unit-area Gaussian in θh, i.e. a density
+//! (docs/conventions.md) as S = ½ cos θo · S_M: M_p is a unit-area Gaussian in θh, i.e. a density
 //! of 2 in θo, and this constant makes the smooth limit (β → 0, M → δ(θh)) conserve energy
 //! exactly, S → δ(θo + θi) N(φ)/cos θi. With roughness the 1/cos²θd normalization is only
 //! approximate; see `tests::report_albedo` for how far (and the final report).
@@ -23,8 +23,8 @@
 //! * `A_p` (Marschner Eqs. 9–10): A_R = F(η′, η″; γi); A_p = (1 − F(η′, η″; γi))²
 //!   F(1/η′, 1/η″; γt)^{p−1} T^p, with Marschner's two Bravais indices (η′ for the
 //!   perpendicular polarization, η″ = η²/η′ for the parallel one, [`fresnel_bravais`]) and
-//!   the corrected chord: T = exp(−σa 2cos γt / cos θt) (Zinke & Weber 2007, Eq. 20; physics.md
-//!   §1.1), [`crate::physics::attenuation::transmittance`] of the entry at θd.
+//!   the corrected chord: T = exp(−σa 2cos γt / cos θt) (Zinke & Weber 2007, Eq. 20;
+//!   docs/theory.md §1.1), [`crate::physics::attenuation::transmittance`] of the entry at θd.
 //! * TRT caustic (Marschner §4.3): if η′ < 2: h_c, φ_c = Φ_2(h_c),
 //!   Δh = min(Δh_M, 2√(2w_c/|∂²Φ_2/∂h²(h_c)|)), t = 1; else φ_c = 0, Δh = Δh_M,
 //!   t = 1 − smoothstep(2, 2 + Δη′, η′). Then N_TRT = N_P(2, φ) · (1 − t g(w_c; φ − φ_c)/g(w_c; 0))
@@ -32,7 +32,7 @@
 //!   g a unit-area Gaussian of the wrapped difference. The fade t = 1 − smoothstep (the
 //!   glint fades out as the caustic disappears beyond η′ = 2) follows public ports of the
 //!   paper (e.g. Image Engine Cortex's `ieMarschnerNTRT`); the paper's own fade formula was
-//!   not re-read here (unverified), as physics.md §2.1 notes.
+//!   not re-read here (unverified), as docs/theory.md §2.1 notes.
 //! * Not modelled: eccentricity (Marschner's per-φ_h modulation of η for TRT), because every
 //!   model here is a circular fiber parameterized by the relative azimuth only; orders p ≥ 3
 //!   (the `res` lobe is zero, as published).
@@ -43,7 +43,8 @@
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
-use fiberlut::{wrap_angle, Angles, FiberParams, Rgb};
+use crate::FiberParams;
+use fiberlut::{wrap_angle, Angles, Rgb};
 
 use crate::model::baseline::{validate, ModelError};
 use crate::model::chiang16::longitudinal_variances;
@@ -191,7 +192,7 @@ fn gaussian(x: f64, sigma: f64) -> f64 {
     (-0.5 * x * x / (sigma * sigma)).exp() / (sigma * (2.0 * PI).sqrt())
 }
 
-/// dΦ_p/dh = 2p/√(η′² − h²) − 2/√(1 − h²) in terms of the Bravais index η′ (physics.md §1.5).
+/// dΦ_p/dh = 2p/√(η′² − h²) − 2/√(1 − h²) in terms of the Bravais index η′ (docs/theory.md §1.5).
 fn dphi_dh_bravais(p: usize, h: f64, ep: f64) -> f64 {
     2.0 * p as f64 / (ep * ep - h * h).max(1e-300).sqrt() - 2.0 / (1.0 - h * h).max(1e-300).sqrt()
 }
@@ -285,7 +286,7 @@ impl FiberModel for Marschner03 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::chiang16::tests::Rng;
+    use crate::model::checks::assert_mirror_symmetric;
     use crate::model::{integrate_albedo, AlbedoQuadrature};
 
     fn params(beta_m: f64) -> FiberParams {
@@ -338,7 +339,7 @@ mod tests {
     }
 
     /// At θd = 0 the Bravais pair is η′ = η″ = η and F is the exact Fresnel factor, so R and
-    /// TT energies at θi = 0 and small roughness approach physics.md §5.4 (R 0.0749553,
+    /// TT energies at θi = 0 and small roughness approach docs/theory.md §5.4 (R 0.0749553,
     /// TT 0.861791); the 1/cos²θd normalization costs ~0.75·var(θo) (module docs).
     #[test]
     fn smooth_limit_energy() {
@@ -362,32 +363,14 @@ mod tests {
         assert_eq!(a[3].0, [0.0; 3]);
     }
 
-    /// Acceptance: S(φ) = S(−φ).
+    /// S(φ) = S(−φ), with tilt and absorption.
     #[test]
     fn mirror_symmetry() {
-        let mut rng = Rng(13);
         let mut p = params(0.3);
         p.alpha = 4f64.to_radians();
         p.sigma_a = Rgb::new(0.2, 0.6, 1.4);
         let m = Marschner03::new(p).unwrap();
-        for _ in 0..200 {
-            let (ti, to, phi) = (
-                (rng.next() - 0.5) * 3.1,
-                (rng.next() - 0.5) * 3.1,
-                (rng.next() - 0.5) * 6.2,
-            );
-            let x = m.eval(&Angles::new(ti, to, phi).unwrap());
-            let y = m.eval(&Angles::new(ti, to, -phi).unwrap());
-            for l in 0..4 {
-                for c in 0..3 {
-                    let (u, w) = (x.lobes[l].value.0[c], y.lobes[l].value.0[c]);
-                    assert!(
-                        (u - w).abs() <= 1e-9 * u.abs() + 1e-300,
-                        "lobe {l}: {u} vs {w}"
-                    );
-                }
-            }
-        }
+        assert_mirror_symmetric(&m, 13, 200, 1e-9);
     }
 
     /// The R peak follows the shift: θo = −θi − 2α at φ = 0.

@@ -1,19 +1,23 @@
 //! The analytic fiber models behind one trait.
 //!
-//! Every model returns per-lobe RGB values of S in the energy form of contract.md §1
+//! Every model returns per-lobe RGB values of S in the energy form of docs/conventions.md
 //! (1/sr; ∫ S cos θo dθo dφ is the albedo), plus each lobe's longitudinal cone angle and
 //! variance where the model has them. Angles are radians and follow
 //! [`fiberlut::conventions`]; no model redefines an angle.
 
 pub mod baseline;
+#[cfg(test)]
+mod checks;
 pub mod chiang16;
 pub mod deon11;
 pub mod deon14;
+pub mod far_field;
 pub mod marschner03;
 pub mod registry;
 pub mod roughness;
 
-use fiberlut::{Angles, FiberParams, InvalidInput, Lobe, Rgb};
+use crate::FiberParams;
+use fiberlut::{Angles, InvalidInput, Lobe, Rgb};
 
 use crate::physics::quadrature::GaussLegendre;
 
@@ -75,7 +79,7 @@ impl Scattering {
 }
 
 /// One lobe in the non-separable lobe form at one (θi, φ): S_p(θo) = `n` · M_c(θo | `cone`, `v`)
-/// (physics.md §2.5). These are exactly the quantities a lobe-form table stores per node.
+/// (docs/theory.md §2.5). These are exactly the quantities a lobe-form table stores per node.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct LobeParams {
     /// Azimuthal density N_p(θi, φ), per radian of φ, RGB. ∫_{−π}^{π} N_p dφ is the lobe's
@@ -110,6 +114,27 @@ pub trait FiberModel: Send + Sync {
     fn lobe_params(&self, _theta_i: f64, _phi: f64) -> Option<[LobeParams; 4]> {
         None
     }
+    /// S along θo at one (θi, φ), for the baker's moment integrals, which walk such rows.
+    /// Models that can share work along a row override it; the values equal
+    /// [`FiberModel::eval`]'s.
+    fn theta_o_row<'a>(&'a self, theta_i: f64, phi: f64) -> Box<dyn Fn(f64) -> Scattering + 'a> {
+        pointwise_row(self, theta_i, phi)
+    }
+}
+
+/// [`FiberModel::theta_o_row`] by one [`FiberModel::eval`] per θo.
+pub fn pointwise_row<'a, M: FiberModel + ?Sized>(
+    model: &'a M,
+    theta_i: f64,
+    phi: f64,
+) -> Box<dyn Fn(f64) -> Scattering + 'a> {
+    Box::new(move |theta_o| {
+        model.eval(&Angles {
+            theta_i,
+            theta_o,
+            phi,
+        })
+    })
 }
 
 /// Resolution of [`integrate_albedo`]: composite Gauss–Legendre panels in sin θo over [−1, 1]
@@ -132,7 +157,7 @@ impl Default for AlbedoQuadrature {
     }
 }
 
-/// ∫∫ S_p(θi, θo, φ) d(sin θo) dφ over the sphere, per lobe (contract.md §1), by composite
+/// ∫∫ S_p(θi, θo, φ) d(sin θo) dφ over the sphere, per lobe (docs/conventions.md), by composite
 /// Gauss–Legendre quadrature in (sin θo, φ).
 pub fn integrate_albedo<M: FiberModel + ?Sized>(
     model: &M,

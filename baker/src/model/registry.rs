@@ -1,6 +1,6 @@
-//! Model names (contract.md §1) and their construction from resolved parameters.
+//! Model names (docs/conventions.md) and their construction from resolved parameters.
 
-use fiberlut::FiberParams;
+use crate::FiberParams;
 
 use super::FiberModel;
 
@@ -41,11 +41,6 @@ impl ModelKind {
             ModelKind::Deon14 => &["beta"],
             _ => &["beta_m", "beta_n"],
         }
-    }
-
-    /// Whether the model has a near-field (per-h) form.
-    pub const fn has_near_field(self) -> bool {
-        matches!(self, ModelKind::Chiang16)
     }
 }
 

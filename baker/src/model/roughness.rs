@@ -14,7 +14,7 @@
 //! Both maps increase monotonically on (0, 1] and are solved by bisection to f64 resolution;
 //! a β beyond what β = 1 reaches maps to 1, the models' upper limit (a deliberate clamp).
 
-use fiberlut::FiberParams;
+use crate::FiberParams;
 
 use super::chiang16::{logistic_scale, longitudinal_variances};
 

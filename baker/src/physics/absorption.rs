@@ -8,7 +8,7 @@ pub const EUMELANIN_SIGMA_A: [f64; 3] = [0.419, 0.697, 1.37];
 /// Pheomelanin absorption per unit concentration, as above.
 pub const PHEOMELANIN_SIGMA_A: [f64; 3] = [0.187, 0.4, 1.05];
 
-/// σa = c_eu (0.419, 0.697, 1.37) + c_ph (0.187, 0.4, 1.05) (contract.md §1).
+/// σa = c_eu (0.419, 0.697, 1.37) + c_ph (0.187, 0.4, 1.05) (docs/conventions.md).
 pub fn sigma_a_from_melanin(eumelanin: f64, pheomelanin: f64) -> Rgb<f64> {
     Rgb(core::array::from_fn(|c| {
         eumelanin * EUMELANIN_SIGMA_A[c] + pheomelanin * PHEOMELANIN_SIGMA_A[c]
@@ -43,7 +43,7 @@ mod tests {
 
     #[test]
     fn color_inversion_reference() {
-        // physics.md §5.5 at βn = 0.3.
+        // docs/theory.md §5.5 at βn = 0.3.
         let s = sigma_a_from_color(Rgb::new(0.1, 0.5, 0.9), 0.3);
         assert!((s.0[0] - 0.15290954).abs() < 1e-7);
         assert!((s.0[1] - 0.013856519).abs() < 1e-8);

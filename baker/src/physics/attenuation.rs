@@ -1,4 +1,4 @@
-//! Attenuation A_p(h) of the smooth-fiber path of order p (physics.md §1.5, §2.4).
+//! Attenuation A_p(h) of the smooth-fiber path of order p (docs/theory.md §1.5, §2.4).
 
 use fiberlut::Rgb;
 
@@ -10,7 +10,7 @@ use super::geometry::Entry;
 /// With f = F(η, cos θ cos γi) and T = exp(−σa ℓ), ℓ = 2 cos γt / cos θt:
 /// A₀ = f, A₁ = (1 − f)² T, A₂ = (1 − f)² f T², and the residual of all p ≥ 3 in closed form,
 /// A₃₊ = Σ_{p≥3} (1 − f)² f^{p−1} T^p = (1 − f)² f² T³ / (1 − f T) (Chiang et al. 2016, Eq. 6;
-/// pbrt-v4 `Ap`). Internal Fresnel factors equal the external f (physics.md §1.5).
+/// pbrt-v4 `Ap`). Internal Fresnel factors equal the external f (docs/theory.md §1.5).
 ///
 /// 1 − fT is evaluated as (1 − f) + f(1 − T) with 1 − T = −expm1(−σa ℓ), so the residual
 /// is exact at σa = 0, where it equals (1 − f) f², and is 0 (not 0/0) at f = 1, T = 1.

@@ -8,7 +8,7 @@ use fiberlut::wrap_angle;
 /// Wrapped Gaussian D(φ; σ) = Σ_k g(φ − 2πk; σ), normalized on (−π, π] (d'Eon et al. 2011,
 /// Eq. 13). For σ < 1.5 the image sum is used with every image whose Gaussian tail could
 /// exceed 1e-17 of the peak; for wider σ, the equivalent Fourier (theta-function) series
-/// (1/2π)(1 + 2 Σ_n e^{−n²σ²/2} cos nφ), which converges fast there (physics.md §4.5).
+/// (1/2π)(1 + 2 Σ_n e^{−n²σ²/2} cos nφ), which converges fast there (docs/theory.md §4.5).
 pub fn wrapped_gaussian(phi: f64, sigma: f64) -> f64 {
     let x = wrap_angle(phi);
     if sigma < 1.5 {
@@ -88,7 +88,7 @@ mod tests {
             let n = integrate(|x| wrapped_gaussian(x + 0.3, s));
             assert!((n - 1.0).abs() < 1e-9, "gauss σ={s}: {n}");
         }
-        // Chiang's s over the βn range (physics.md §5.5), s(1) = 4.28.
+        // Chiang's s over the βn range (docs/theory.md §5.5), s(1) = 4.28.
         for &s in &[0.0240887, 0.11716, 0.27009, 0.484193, 1.08704, 4.28069] {
             let n = integrate(|x| trimmed_logistic(x, s));
             assert!((n - 1.0).abs() < 1e-8, "logistic s={s}: {n}");

@@ -4,7 +4,7 @@
 /// incident side) at an interface of relative index `eta` = n_transmitted / n_incident.
 ///
 /// F = ½ (r_s² + r_p²), with r_s = (c − η c_t)/(c + η c_t) and r_p = (η c − c_t)/(η c + c_t)
-/// (Born & Wolf §1.5.2; physics.md §3.2). Returns 1 under total internal reflection
+/// (Born & Wolf §1.5.2; docs/theory.md §3.2). Returns 1 under total internal reflection
 /// (sin² θt = (1 − c²)/η² ≥ 1). `cos_i` is clamped to [0, 1]: the reflectance of a grazing
 /// ray is its limit, 1.
 pub fn fresnel_dielectric(cos_i: f64, eta: f64) -> f64 {
@@ -33,7 +33,7 @@ mod tests {
 
     #[test]
     fn reference_values() {
-        // physics.md §5.4.
+        // docs/theory.md §5.4.
         assert!((fresnel_dielectric(1.0, 1.55) - 0.0465205690).abs() < 1e-10);
         assert!((fresnel_dielectric(0.5, 1.55) - 0.0973437404).abs() < 1e-10);
         assert_eq!(fresnel_dielectric(0.0, 1.55), 1.0);

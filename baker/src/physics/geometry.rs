@@ -1,14 +1,14 @@
 //! Smooth-cylinder geometry: the Bravais index, the refracted offset angle, the exit azimuth
-//! Φ_p(h) and the internal chord (physics.md §1.1, §1.5). The fiber radius is 1.
+//! Φ_p(h) and the internal chord (docs/theory.md §1.1, §1.5). The fiber radius is 1.
 
-/// In-plane (Bravais) index η′(θ) = √(η² − sin²θ) / cos θ (Bravais 1845; physics.md §1.1).
+/// In-plane (Bravais) index η′(θ) = √(η² − sin²θ) / cos θ (Bravais 1845; docs/theory.md §1.1).
 /// Infinite at cos θ = 0; prefer [`sin_gamma_t`], which never divides by cos θ.
 pub fn bravais_index(eta: f64, theta: f64) -> f64 {
     let s = theta.sin();
     (eta * eta - s * s).sqrt() / theta.cos()
 }
 
-/// sin γt = h / η′ in the stable form h cos θ / √(η² − sin²θ) (Cycles; physics.md §1.1),
+/// sin γt = h / η′ in the stable form h cos θ / √(η² − sin²θ) (Cycles; docs/theory.md §1.1),
 /// finite for every θ including ±π/2 (where it is 0).
 pub fn sin_gamma_t(h: f64, eta: f64, theta: f64) -> f64 {
     let s = theta.sin();
@@ -26,7 +26,7 @@ pub struct Entry {
     pub gamma_t: f64,
     /// cos θt with sin θt = sin θ / η (longitudinal refraction).
     pub cos_theta_t: f64,
-    /// 3-D incidence cosine on the smooth surface, cos θ cos γi (physics.md §1.1).
+    /// 3-D incidence cosine on the smooth surface, cos θ cos γi (docs/theory.md §1.1).
     pub cos_incidence: f64,
 }
 
@@ -48,7 +48,7 @@ impl Entry {
     }
 
     /// Length of one internal chord, ℓ = 2 cos γt / cos θt (Zinke & Weber 2007, Eq. 20; the
-    /// 2(1 + cos 2γt) printed by Marschner 2003 is wrong, physics.md §1.1).
+    /// 2(1 + cos 2γt) printed by Marschner 2003 is wrong, docs/theory.md §1.1).
     /// cos θt ≥ √(1 − 1/η²) > 0 for η > 1, so this never divides by zero.
     pub fn chord(&self) -> f64 {
         2.0 * self.gamma_t.cos() / self.cos_theta_t
@@ -67,7 +67,7 @@ pub fn exit_azimuth(p: u32, gamma_i: f64, gamma_t: f64) -> f64 {
     2.0 * p * gamma_t - 2.0 * gamma_i + p * core::f64::consts::PI
 }
 
-/// dΦ_p/dh = 2p/√(η′² − h²) − 2/√(1 − h²) (physics.md §1.5), in the form
+/// dΦ_p/dh = 2p/√(η′² − h²) − 2/√(1 − h²) (docs/theory.md §1.5), in the form
 /// 2p cos θ/√(η² − sin²θ − h² cos²θ) − 2/√(1 − h²) that stays finite at cos θ = 0.
 /// Infinite at |h| = 1 (the silhouette), as the true derivative is.
 pub fn dphi_dh(p: u32, h: f64, eta: f64, theta: f64) -> f64 {

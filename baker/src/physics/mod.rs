@@ -6,6 +6,7 @@ pub mod azimuthal;
 pub mod fresnel;
 pub mod geometry;
 pub mod quadrature;
+pub mod truncated_i0;
 
 pub use fiberlut::bessel;
 pub use fiberlut::longitudinal;

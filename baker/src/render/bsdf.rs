@@ -1,7 +1,7 @@
 //! The scattering functions the integrator calls: one trait over the analytic models (f64)
 //! and the runtime tables (f32).
 //!
-//! Every implementation returns the energy-form S of contract.md §1 with the direction
+//! Every implementation returns the energy-form S of docs/conventions.md with the direction
 //! toward the viewer (camera, or the previous path vertex) in the ωi slot and the direction
 //! toward the light in the ωo slot. For a reciprocal BCSDF S_M this is
 //! S(ω_view → ω_light) = S_M cos θ_light, exactly the integrand of the rendering equation

@@ -69,7 +69,7 @@ pub fn uniform_sphere(u1: f32, u2: f32) -> Vec3A {
 #[inline]
 fn uniform(rng: &mut PathRng) -> f32 {
     // 24 random bits: exactly representable, in [0, 1).
-    (rng.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    rng.uniform_f32()
 }
 
 impl Integrator<'_> {

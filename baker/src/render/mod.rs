@@ -1,5 +1,5 @@
 //! A small CPU fiber renderer: a lit lock of fibers drawn with four scattering functions
-//! side by side (issue 6, docs/render.md).
+//! side by side (docs/render.md).
 //!
 //! The panels share the scene, the material parameters, the lights, the estimator, the
 //! sample count and the random numbers, so their differences are the models':
@@ -24,8 +24,9 @@ pub mod scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::FiberParams;
 use fiberlut::format::Param;
-use fiberlut::{AlignedBytes, FiberParams, Lut, Rgb};
+use fiberlut::{AlignedBytes, Lut, Rgb};
 use glam::Vec3A;
 
 use self::bsdf::{AnalyticBsdf, FiberBsdf, TableBsdf};
@@ -239,7 +240,7 @@ pub fn bake_deon14_table(p: &FiberParams) -> Result<(AlignedBytes, (usize, usize
     let bytes = crate::bake::inline::model_table(
         ModelKind::Deon14,
         p,
-        crate::bake::inline::TableForm::Lobe,
+        fiberlut::Representation::Lobe,
         d.theta_i,
         d.phi,
         0,

@@ -6,10 +6,11 @@
 //! the R-lobe ε (`histcmp`, noise-debiased) of deon14; of chiang16, deon11 and marschner03
 //! with the roughness mapping of [`super::compare::separable_beta_m`]; of each of those with
 //! its width refitted ([`super::compare::fit_width`]); and of the best separable lobe there
-//! is: the Monte Carlo's own N_R(φ) times one fitted M_c. The ratio the acceptance asks for is
+//! is: the Monte Carlo's own N_R(φ) times one fitted M_c. The ratio reported is
 //! ε(deon14) / min over the three separable models, native or refitted.
 
-use fiberlut::{FiberParams, Lobe};
+use crate::FiberParams;
+use fiberlut::Lobe;
 use serde::Serialize;
 
 use super::compare::{fit_width, lobe_error, model_at, model_values, FittedWidth, SEPARABLE};
@@ -30,7 +31,7 @@ pub struct ClaimGrid {
 }
 
 impl ClaimGrid {
-    /// The grid the issue names: β ∈ {0.05, 0.1, 0.2, 0.3} × θi ∈ {0°, 30°, 60°}.
+    /// The full grid: β ∈ {0.05, 0.1, 0.2, 0.3} × θi ∈ {0°, 30°, 60°}.
     pub fn full(paths: u64) -> ClaimGrid {
         ClaimGrid {
             betas: vec![0.05, 0.1, 0.2, 0.3],

@@ -1,8 +1,9 @@
 //! The models a report compares with the Monte Carlo, and the separable lobe with a fitted
 //! width that makes the comparison fair to the separable models.
 
+use crate::FiberParams;
 use fiberlut::longitudinal::{fit_moments, mc as m_c};
-use fiberlut::{Angles, FiberParams, Lobe};
+use fiberlut::{Angles, Lobe};
 
 use super::histcmp::{relative_l2, BinValues, McError, GL3};
 use crate::mc::McResult;

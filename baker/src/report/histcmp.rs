@@ -232,15 +232,15 @@ mod tests {
     fn noise_subtraction_removes_the_expected_noise() {
         // Ŝ = S + noise with known σ: the raw error is the noise level, the debiased one ≈ 0.
         let n = 20_000;
-        let mut st = 7u64;
+        let mut st = fiberlut::rng::SplitMix64::new(7);
         let truth: Vec<f64> = (0..n).map(|b| 1.0 + (b % 7) as f64).collect();
         let sigma = 0.05;
         let s: Vec<f64> = truth
             .iter()
             .map(|t| {
                 // Box–Muller from two uniforms.
-                let u1 = crate::bake::verify::uniform(&mut st).max(1e-300);
-                let u2 = crate::bake::verify::uniform(&mut st);
+                let u1 = st.next_f64().max(1e-300);
+                let u2 = st.next_f64();
                 t + sigma * (-2.0 * u1.ln()).sqrt() * (2.0 * core::f64::consts::PI * u2).cos()
             })
             .collect();

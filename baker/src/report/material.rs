@@ -1,7 +1,8 @@
 //! One material's section of the report: heat maps of S, longitudinal widths and cones
 //! against φ, error tables against the source and the Monte Carlo, furnace and lost energy.
 
-use fiberlut::{Angles, FiberParams, Lobe, Material, Query};
+use crate::FiberParams;
+use fiberlut::{Angles, Lobe, Material, Query};
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -32,7 +32,7 @@ pub use write::write_report;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Effort {
-    /// Everything the issue asks for at converged path counts (minutes).
+    /// Every section at converged path counts (minutes).
     Full,
     /// The same sections at small path counts and few settings (seconds): for tests and a
     /// first look. Its numbers are noisy and are labelled as such.

@@ -15,9 +15,10 @@ use crate::bake::manifest::Representation;
 use crate::bake::plan::{Job, ResolutionChoice};
 use crate::bake::run::build_flut;
 use crate::bake::tables::{compute, Res};
-use crate::bake::verify::{held_out_error_n, uniform, HeldOut};
+use crate::bake::verify::{held_out_error_n, HeldOut};
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::FiberModel;
+use fiberlut::rng::SplitMix64;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ParetoConfig {
@@ -86,17 +87,13 @@ fn time_ns(repeats: usize, points: usize, mut f: impl FnMut(usize)) -> f64 {
 
 /// Random directions (θi uniform in sin θ over the full range, θo likewise, φ uniform).
 fn random_angles(n: usize, seed: u64) -> Vec<Angles<f64>> {
-    let mut st = seed;
+    let mut st = SplitMix64::new(seed);
     let half_pi = core::f64::consts::FRAC_PI_2;
     (0..n)
         .map(|_| Angles {
-            theta_i: (2.0 * uniform(&mut st) - 1.0)
-                .asin()
-                .clamp(-half_pi, half_pi),
-            theta_o: (2.0 * uniform(&mut st) - 1.0)
-                .asin()
-                .clamp(-half_pi, half_pi),
-            phi: core::f64::consts::PI * (2.0 * uniform(&mut st) - 1.0),
+            theta_i: (2.0 * st.next_f64() - 1.0).asin().clamp(-half_pi, half_pi),
+            theta_o: (2.0 * st.next_f64() - 1.0).asin().clamp(-half_pi, half_pi),
+            phi: core::f64::consts::PI * (2.0 * st.next_f64() - 1.0),
         })
         .collect()
 }
@@ -132,9 +129,9 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
         mcs.push(simulate(&c, &|_| {})?);
     }
     let pts = random_angles(cfg.timing_points, cfg.seed ^ 0x7a11);
-    let mut st = cfg.seed ^ 0x5a4d;
+    let mut st = SplitMix64::new(cfg.seed ^ 0x5a4d);
     let us: Vec<[f32; 3]> = (0..cfg.timing_points)
-        .map(|_| core::array::from_fn(|_| uniform(&mut st) as f32))
+        .map(|_| core::array::from_fn(|_| st.next_f64() as f32))
         .collect();
     let mut points = Vec::new();
 
@@ -190,10 +187,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
             .collect();
         let f = super::material::table_values(m);
         points.push(ParetoPoint {
-            kind: match repr {
-                Representation::Lobe => "lobe",
-                Representation::Dense => "dense",
-            },
+            kind: repr.name(),
             label,
             bytes: Some(bytes.as_bytes().len()),
             eval_ns,

@@ -1,4 +1,4 @@
-//! Acceptance tests of `deon14` (docs/models.md, deon14 "Tests").
+//! Tests of `deon14` (docs/models.md, deon14 "Tests").
 // Lobe loops index several parallel per-lobe arrays at once.
 #![allow(clippy::needless_range_loop)]
 
@@ -6,6 +6,7 @@ use super::*;
 use crate::physics::fresnel::fresnel_dielectric;
 use crate::physics::geometry::{bravais_index, dphi_dh};
 use crate::physics::quadrature::GaussLegendre;
+use fiberlut::rng::SplitMix64;
 
 const DEG: f64 = PI / 180.0;
 
@@ -87,7 +88,7 @@ fn trace(theta_i: f64, h: f64, eta: f64, p: usize, delta: &[f64], eps: &[f64]) -
 
 #[test]
 fn tracer_reproduces_smooth_geometry() {
-    // Unperturbed: sin θo = −sin θi and φo = Φ_p(h) (physics.md §1.1).
+    // Unperturbed: sin θo = −sin θi and φo = Φ_p(h) (docs/theory.md §1.1).
     for &ti in &[0.0, 0.3, -1.0, 1.3] {
         for &h in &[-0.9, -0.2, 0.0, 0.5, 0.95] {
             for p in 0..3 {
@@ -157,7 +158,7 @@ fn chain_coefficients_match_finite_differences() {
 
 #[test]
 fn tilt_shifts_first_order_vs_exact_tracer() {
-    // physics.md §5.6 tilt table: lean +3° toward +u (contract alpha = −3°), θi = 0.3,
+    // docs/theory.md §5.6 tilt table: lean +3° toward +u (contract alpha = −3°), θi = 0.3,
     // η = 1.55, exact θo + θi per h for R, TT, TRT.
     let table = [
         (0.0, [0.10472, -0.06326, -0.23958]),
@@ -207,7 +208,7 @@ fn tilt_shifts_first_order_vs_exact_tracer() {
 #[test]
 fn tilt_signs() {
     // Contract: alpha > 0 (normals toward the root) moves R toward the root (θo more
-    // negative) and TT/TRT toward the tip (physics.md §2.5.2).
+    // negative) and TT/TRT toward the tip (docs/models.md "TT and TRT: cone and variance").
     for &ti in &[-0.5, 0.0, 0.3, 1.0] {
         let flat = model(1.55, 0.1, 0.0, 0.0);
         let tilted = model(1.55, 0.1, 3.0, 0.0);
@@ -234,31 +235,19 @@ fn tilt_signs() {
             }
         }
     }
-    // θi = 0, φ = 0: R cone is exactly −2 alpha (contract.md §1).
+    // θi = 0, φ = 0: R cone is exactly −2 alpha (docs/conventions.md).
     let m = model(1.55, 0.1, 2.0, 0.0);
     assert!((m.lobe_params(0.0, 0.0)[0].cone + 4.0 * DEG).abs() < 1e-12);
 }
 
-/// A deterministic 64-bit LCG (Knuth's MMIX constants), uniform in [0, 1).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[test]
 fn r_lobe_equals_seed_closed_forms() {
-    let mut rng = Lcg(20140810);
+    let mut rng = SplitMix64::new(20140810);
     for _ in 0..10_000 {
-        let ti = (rng.next() - 0.5) * PI;
-        let phi = (rng.next() * 2.0 - 1.0) * PI;
-        let beta = rng.next();
-        let alpha = (rng.next() * 2.0 - 1.0) * 15.0 * DEG;
+        let ti = (rng.next_f64() - 0.5) * PI;
+        let phi = (rng.next_f64() * 2.0 - 1.0) * PI;
+        let beta = rng.next_f64();
+        let alpha = (rng.next_f64() * 2.0 - 1.0) * 15.0 * DEG;
         let m = Deon14::new(FiberParams {
             beta,
             alpha,
@@ -291,7 +280,7 @@ fn r_lobe_equals_seed_closed_forms() {
 
 #[test]
 fn reference_r_values_physics_5_6() {
-    // Table at α = −3° in physics.md's sign (normals toward +u) = contract alpha = +3°;
+    // Table at α = −3° in the sign of docs/theory.md §5.6 (normals toward +u) = contract alpha = +3°;
     // β = 0.1, θi = 20°.
     let m = model(1.55, 0.1, 3.0, 0.0);
     let rows = [
@@ -582,7 +571,7 @@ fn measure_timing() {
 #[test]
 fn lobe_energies_match_smooth_reference_physics_5_4() {
     // deon14's lobe albedos are the smooth-fiber Ē_p = ½∫A_p dh at every β (the roughness
-    // only redistributes energy in φ and θo); physics.md §5.4 table, η = 1.55.
+    // only redistributes energy in φ and θo); docs/theory.md §5.4 table, η = 1.55.
     let rows = [
         (0.0, 0.0, [0.0749553, 0.861791, 0.0556718, 0.00758185]),
         (0.0, 0.5, [0.0749553, 0.339976, 0.00933369, 0.000520989]),
@@ -608,7 +597,7 @@ fn lobe_energies_match_smooth_reference_physics_5_4() {
             );
         }
     }
-    println!("lobe energies vs physics.md §5.4: max relative error {worst:.2e}");
+    println!("lobe energies vs docs/theory.md §5.4: max relative error {worst:.2e}");
 }
 
 /// The root h ∈ [lo, hi] of Φ_p(h) = φ + 2π [p = 2] (unwrapped: Φ_1 ∈ (0, 2π) and
@@ -632,7 +621,7 @@ fn root(p: u32, ti: f64, phi: f64, lo: f64, hi: f64) -> f64 {
 #[test]
 fn small_beta_limit_widths() {
     // α = 0, β → 0: the mixture collapses onto the root h(φ), and v_TT → β² (cos γi −
-    // η′ cos γt)², v_TRT → β² [(cos γi − η′ cos γt)² + 2 η′² cos² γt] (physics.md §2.5.3),
+    // η′ cos γt)², v_TRT → β² [(cos γi − η′ cos γt)² + 2 η′² cos² γt] (docs/models.md "TT and TRT: cone and variance"),
     // written here from the Bravais index, independently of Chain.
     // The mixture averages v_k(h) over an h-window of width ∝ β (wide near the silhouette,
     // where 1/k is large): the error is O(β²), 2.4e-3 at β = 0.005 for TRT near its edge.
@@ -681,7 +670,7 @@ fn small_beta_limit_widths() {
 
 #[test]
 fn small_beta_limit_azimuthal_densities() {
-    // β → 0: N_R → ¼ |cos(φ/2)| F(η, cos θi |cos(φ/2)|) (physics.md §1.5) and
+    // β → 0: N_R → ¼ |cos(φ/2)| F(η, cos θi |cos(φ/2)|) (docs/theory.md §1.5) and
     // N_TT → ½ A_TT(h)/|Φ′(h)| at the single root.
     let m = model(1.55, 0.005, 0.0, 0.3);
     for &ti in &[0.0f64, 0.4, 1.1] {
@@ -876,9 +865,9 @@ fn first_order_widths_match_sampled_slopes_through_exact_tracer() {
     // interface, pushed through the exact tracer. In-plane slopes alone: the sd of φo must
     // match Chain's σ_φ (the width of D). Axial slopes alone: the sd of sin θo must match
     // √v · cos θi (the lobe variance). Small β, so first order holds.
-    let mut rng = Lcg(7);
+    let mut rng = SplitMix64::new(7);
     let mut gauss = move || {
-        let (u1, u2) = (rng.next().max(1e-300), rng.next());
+        let (u1, u2) = (rng.next_f64().max(1e-300), rng.next_f64());
         (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
     };
     let beta = 0.004;
@@ -941,7 +930,7 @@ fn first_order_widths_match_sampled_slopes_through_exact_tracer() {
 
 #[test]
 fn widths_agree_with_independent_rough_cylinder_mc() {
-    // physics.md §5.6: microfacet MC at η = 1.55, β = 0.08, θi = 0.3, alpha = 0, θ-sd per φ
+    // docs/theory.md §5.6: microfacet MC at η = 1.55, β = 0.08, θi = 0.3, alpha = 0, θ-sd per φ
     // bin, ±2% noise on widths. The model's √v (first order, mixed over h) must agree to 4%.
     let m = model(1.55, 0.08, 0.0, 0.0);
     let rows = [
