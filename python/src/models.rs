@@ -27,7 +27,7 @@ pub struct Params {
 
 impl Params {
     /// Resolve as `fiberlut eval --model` does, with its messages.
-    fn resolve(&self) -> PyResult<fiberlut::FiberParams> {
+    fn resolve(&self) -> PyResult<fiberlut_bake::FiberParams> {
         let given = [
             self.sigma_a.is_some(),
             self.eumelanin.is_some() || self.pheomelanin.is_some(),

@@ -16,11 +16,11 @@
 extern crate alloc;
 
 pub mod aligned;
-#[allow(clippy::excessive_precision)] // pre-existing constants, kept verbatim
+#[allow(clippy::excessive_precision)] // published series coefficients, written to full length
 pub mod bessel;
 #[cfg(feature = "std")]
 pub mod builder;
-#[allow(clippy::nonminimal_bool)] // pre-existing code, kept verbatim
+#[allow(clippy::nonminimal_bool)] // `!(x >= a)` forms that also reject NaN
 pub mod conventions;
 pub mod distrib;
 pub mod format;
@@ -30,12 +30,11 @@ pub mod lut;
 pub mod mmap;
 pub mod query;
 pub mod real;
+pub mod rng;
 pub mod shaders;
 
 pub use aligned::{Aligned64, AlignedBytes};
-pub use conventions::{
-    angles_from_world, wrap_angle, Angles, FiberParams, InvalidInput, Lobe, LobeMask, Rgb,
-};
+pub use conventions::{angles_from_world, wrap_angle, Angles, InvalidInput, Lobe, LobeMask, Rgb};
 pub use format::{LoadError, Representation};
 pub use lut::{Directions, Lut, Material};
 pub use query::{Albedo, Eval, LobeShape, Lod, Query, Sample, WorldSample};
