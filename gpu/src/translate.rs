@@ -93,7 +93,7 @@ pub fn glsl(entry_point: &str) -> Result<String, GpuError> {
     for (_, var) in module.global_variables.iter() {
         if let Some(b) = &var.binding {
             let n = u8::try_from(map.len()).map_err(|e| translate_err("GLSL")(e.to_string()))?;
-            map.insert(b.clone(), n);
+            map.insert(*b, n);
             flat.insert(n, (b.group, b.binding));
         }
     }

@@ -394,13 +394,15 @@ fn describe(m: &Material, name: &str, fmt: TexelFormat) -> (u32, Vec<String>, [S
     }
 }
 
-/// Encode `m`'s textures in `container`: the file names (`<stem>.<texture>.<ext>`), their
-/// bytes, and the sidecar naming them.
+/// One encoded texture file: its name (`<stem>.<texture>.<ext>`) and its bytes.
+pub type EncodedFile = (String, Vec<u8>);
+
+/// Encode `m`'s textures in `container`: the files and the sidecar naming them.
 pub fn encode_material(
     m: &Material,
     stem: &str,
     container: Container,
-) -> Result<(Vec<(String, Vec<u8>)>, Sidecar), TextureError> {
+) -> Result<(Vec<EncodedFile>, Sidecar), TextureError> {
     let tex = material_textures(m)?;
     let meta = m.meta();
     let mut files = Vec::new();

@@ -71,7 +71,6 @@ impl Default for StressOptions {
     }
 }
 
-/// One failing (or, for mismatches, worst) case, angles in degrees.
 // ---------------------------------------------------------------------------------------
 // Drivers.
 
