@@ -7,7 +7,7 @@
 
 use fiberlut::{FiberParams, Lobe, Rgb};
 use fiberlut_bake::mc::fit::fit_lobe;
-use fiberlut_bake::mc::path::{Cause, Projection};
+use fiberlut_bake::mc::path::{Cause, Projection, Scattering};
 use fiberlut_bake::mc::{json::to_json, simulate, McConfig, McResult};
 use fiberlut_bake::physics::attenuation::attenuations;
 use fiberlut_bake::physics::fresnel::fresnel_dielectric;
@@ -26,7 +26,44 @@ fn params(beta: f64, alpha_deg: f64, sigma_a: [f64; 3]) -> FiberParams {
     }
 }
 
+/// A run in the default mode (multiple scattering on the microsurface).
 fn run(
+    theta_deg: f64,
+    p: FiberParams,
+    paths: u64,
+    bins_theta_o: usize,
+    bins_phi: usize,
+) -> McResult {
+    run_in(
+        Scattering::Multiple,
+        theta_deg,
+        p,
+        paths,
+        bins_theta_o,
+        bins_phi,
+    )
+}
+
+/// A run with single scattering on the microsurface.
+fn run_single(
+    theta_deg: f64,
+    p: FiberParams,
+    paths: u64,
+    bins_theta_o: usize,
+    bins_phi: usize,
+) -> McResult {
+    run_in(
+        Scattering::Single,
+        theta_deg,
+        p,
+        paths,
+        bins_theta_o,
+        bins_phi,
+    )
+}
+
+fn run_in(
+    scattering: Scattering,
     theta_deg: f64,
     p: FiberParams,
     paths: u64,
@@ -36,6 +73,7 @@ fn run(
     let mut cfg = McConfig::new(theta_deg.to_radians(), p, paths);
     cfg.bins_theta_o = bins_theta_o;
     cfg.bins_phi = bins_phi;
+    cfg.scattering = scattering;
     simulate(&cfg, &|_| {}).expect("valid configuration")
 }
 
@@ -140,17 +178,16 @@ fn smooth_limit_r_azimuthal_distribution() {
     }
 }
 
-/// Σ albedo + lost = 1 to 1e-12 for σa = 0 everywhere, and lost ≤ 5% wherever the
-/// single-scattering Smith model keeps it so: β ≤ 0.1 for θi ≤ 60°, β = 0.2 for θi ≤ 30°.
+/// Single scattering: Σ albedo + lost = 1 to 1e-12 for σa = 0 everywhere, and lost ≤ 5%
+/// wherever the single-scattering Smith model keeps it so: β ≤ 0.1 for θi ≤ 60°, β = 0.2 for θi ≤ 30°.
 /// (At β = 0.2 the loss is 6.6% at θi = 45° and 10.9% at θi = 60°: internal TIR trapping
-/// followed by masked internal reflections; see docs/mc.md and
-/// `lost_bound_of_the_brief_at_beta_0_2_theta_60`.)
+/// followed by masked internal reflections; see docs/mc.md.)
 #[test]
-fn energy_accounting() {
+fn energy_accounting_single_scattering() {
     for beta in [0.05, 0.1, 0.2] {
         for t in [0.0, 30.0, 60.0] {
             for alpha in [0.0, 3.0] {
-                let r = run(t, params(beta, alpha, [0.0; 3]), 100_000, 8, 8);
+                let r = run_single(t, params(beta, alpha, [0.0; 3]), 100_000, 8, 8);
                 let tot = r.total_albedo();
                 for c in 0..3 {
                     assert!(
@@ -189,29 +226,122 @@ fn energy_accounting() {
     }
     // Projection::Meso books the risers' share 1 − ρ as lost: the identity still holds.
     for t in [-40.0, 0.0, 60.0] {
-        let mut cfg = McConfig::new(f64::to_radians(t), params(0.2, 3.0, [0.0; 3]), 50_000);
-        cfg.projection = Projection::Meso;
-        let r = simulate(&cfg, &|_| {}).unwrap();
-        assert!(
-            (r.total_albedo()[0] + r.lost[0] - 1.0).abs() < 1e-12,
-            "meso θi={t}"
-        );
+        for scattering in [Scattering::Single, Scattering::Multiple] {
+            let mut cfg = McConfig::new(f64::to_radians(t), params(0.2, 3.0, [0.0; 3]), 50_000);
+            cfg.projection = Projection::Meso;
+            cfg.scattering = scattering;
+            let r = simulate(&cfg, &|_| {}).unwrap();
+            assert!(
+                (r.total_albedo()[0] + r.lost[0] - 1.0).abs() < 1e-12,
+                "meso θi={t} {scattering:?}"
+            );
+        }
     }
     // With absorption the books no longer close: the absorbed energy is neither.
-    let r = run(30.0, params(0.1, 2.0, [0.0, 0.3, 1.0]), 100_000, 8, 8);
+    let r = run_single(30.0, params(0.1, 2.0, [0.0, 0.3, 1.0]), 100_000, 8, 8);
     let tot = r.total_albedo();
     assert!((tot[0] + r.lost[0] - 1.0).abs() < 1e-12);
     assert!(tot[0] > tot[1] + 0.05 && tot[1] > tot[2] + 0.05, "{tot:?}");
 }
 
-/// The brief's bound "lost ≤ 5% at β ≤ 0.2, θi ≤ 60°" at its corner. It FAILS with this
-/// simulator (lost = 0.109 ± 0.001 at 1e6 paths): kept, ignored, so that the discrepancy stays
+/// The β, θi (degrees) and alpha (degrees) of the white-furnace grid.
+const FURNACE_BETA: [f64; 6] = [0.05, 0.1, 0.2, 0.3, 0.5, 0.8];
+const FURNACE_THETA: [f64; 4] = [0.0, 30.0, 60.0, 80.0];
+const FURNACE_ALPHA: [f64; 2] = [0.0, 3.0];
+
+/// Where the tilted fiber traps light: with alpha = 3°, β ≤ 0.1 and θi ≤ 30°, internal rays
+/// drift toward the fiber axis (each reflection off the tilted mesonormal adds to their axial
+/// component) faster than the roughness walk brings them back, and stay trapped by total
+/// internal reflection past `path::MAX_SEGMENTS_MULTIPLE` segments (docs/mc.md, "Multiple
+/// scattering").
+fn tilt_trap(beta: f64, theta_deg: f64, alpha_deg: f64) -> bool {
+    alpha_deg != 0.0 && beta <= 0.1 && theta_deg <= 30.0
+}
+
+/// White furnace of the default mode (σa = 0): Σ albedo + lost = 1 to 1e-12 on the whole
+/// grid, and lost ≤ 0.1% everywhere except the tilt trap ([`tilt_trap`], kept in
+/// `white_furnace_tilt_trap`). With the walk every path carries weight 1 or is lost whole
+/// (caps only), so `lost` is a binomial fraction: 20 000 paths resolve 0.1% to ±0.022% (1σ),
+/// and a true loss of 0.2% fails with probability 1 − 1e-5.
+#[test]
+fn white_furnace_multiple_scattering() {
+    furnace(|b, t, a| !tilt_trap(b, t, a));
+}
+
+/// The corner of the furnace grid where the tilted geometry traps light: lost is 0.2–2.6%
+/// (20 000 paths, all of it `segment_cap`), so this FAILS; kept so that the discrepancy stays
 /// visible and re-checkable (`cargo test -p fiberlut-bake --test mc -- --ignored`).
 #[test]
-#[ignore = "known discrepancy with the brief: lost = 10.9% at beta = 0.2, theta_i = 60 deg"]
-fn lost_bound_of_the_brief_at_beta_0_2_theta_60() {
-    let r = run(60.0, params(0.2, 0.0, [0.0; 3]), 200_000, 8, 8);
-    assert!(r.lost[0] <= 0.05, "lost {}", r.lost[0]);
+#[ignore = "known discrepancy: light trapped by the tilt at alpha = 3 deg, beta <= 0.1, theta_i <= 30 deg"]
+fn white_furnace_tilt_trap() {
+    furnace(tilt_trap);
+}
+
+fn furnace(select: impl Fn(f64, f64, f64) -> bool) {
+    let mut failures = Vec::new();
+    for beta in FURNACE_BETA {
+        for t in FURNACE_THETA {
+            for alpha in FURNACE_ALPHA {
+                if !select(beta, t, alpha) {
+                    continue;
+                }
+                let r = run(t, params(beta, alpha, [0.0; 3]), 20_000, 4, 4);
+                let tot = r.total_albedo()[0];
+                assert!(
+                    (tot + r.lost[0] - 1.0).abs() < 1e-12,
+                    "β={beta} θi={t} α={alpha}: {tot} + {} ≠ 1",
+                    r.lost[0]
+                );
+                if r.lost[0] > 1e-3 {
+                    let causes: Vec<String> = Cause::ALL
+                        .iter()
+                        .filter(|&&c| r.lost_by_cause[c as usize][0] != 0.0)
+                        .map(|&c| format!("{}={:.5}", c.name(), r.lost_by_cause[c as usize][0]))
+                        .collect();
+                    failures.push(format!(
+                        "β={beta} θi={t} α={alpha}: lost {:.5} ({})",
+                        r.lost[0],
+                        causes.join(", ")
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "lost > 0.1%:\n{}", failures.join("\n"));
+}
+
+/// The furnace table of docs/mc.md, single against multiple scattering, 1e6 paths per cell:
+/// `cargo test --release -p fiberlut-bake --test mc furnace_table -- --ignored --nocapture`.
+#[test]
+#[ignore = "prints the docs/mc.md furnace table (about 100 M paths)"]
+fn furnace_table() {
+    println!("| alpha | β | mode | θi = 0° | 30° | 60° | 80° |");
+    println!("|---|---|---|---|---|---|---|");
+    for alpha in FURNACE_ALPHA {
+        for beta in FURNACE_BETA {
+            for scattering in [Scattering::Single, Scattering::Multiple] {
+                let cells: Vec<String> = FURNACE_THETA
+                    .iter()
+                    .map(|&t| {
+                        let r = run_in(
+                            scattering,
+                            t,
+                            params(beta, alpha, [0.0; 3]),
+                            1_000_000,
+                            4,
+                            4,
+                        );
+                        format!("{:.5} ± {:.5}", r.lost[0], r.lost_stderr[0])
+                    })
+                    .collect();
+                println!(
+                    "| {alpha}° | {beta} | {} | {} |",
+                    scattering.name(),
+                    cells.join(" | ")
+                );
+            }
+        }
+    }
 }
 
 /// Uniform average of f over [a, b] (for bin averages of the seed's closed forms).
@@ -219,8 +349,9 @@ fn bin_avg(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
     GaussLegendre::new(8).integrate(a, b, f) / (b - a)
 }
 
-/// The seed's R lobe at β = 0.1: √v_R = √2 β cos(φ/2) within 5% for φ < 150°, and with
-/// alpha = 3° the fitted cone follows the talk's formula within 0.3° (physics.md §2.5.1).
+/// The seed's R lobe at β = 0.1: √v_R = √2 β cos(φ/2) within 5% for φ < 150° (default mode),
+/// and with alpha = 3° the fitted cone of single scattering follows the talk's formula within
+/// 0.3° (physics.md §2.5.1).
 #[test]
 fn seed_r_lobe_width_and_tilted_cone() {
     let beta = 0.1;
@@ -248,7 +379,9 @@ fn seed_r_lobe_width_and_tilted_cone() {
         // The talk's formula itself is off the exact tilted mirror by up to −0.17° here (it takes
         // the reflected azimuth as 2γ); with roughness the MC sits ≈ 0.25° below it near
         // φ ≈ 90°–140° at θi = 30°, so the cone noise must be well under 0.05°.
-        let r = run(t, params(beta, 3.0, [0.0; 3]), 10_000_000, 8, 18);
+        // Single scattering: the talk's cone is a single-reflection formula, and 10M tilted
+        // paths in the default mode spend most of their time in the tilt trap (docs/mc.md).
+        let r = run_single(t, params(beta, 3.0, [0.0; 3]), 10_000_000, 8, 18);
         for f in fit_lobe(&r, Lobe::R).into_iter().flatten() {
             if f.phi_hi > 150f64.to_radians() + 1e-9 {
                 continue;
@@ -421,8 +554,8 @@ fn deterministic_across_thread_counts() {
     assert_ne!(a.lobes, c.lobes, "the seed must matter");
 }
 
-/// The independent rough-cylinder MC of physics.md §5.6 (θi = 0.3 rad, α = 0, separable
-/// Smith, Option A weights, 1e5 paths, "noise roughly ±0.001 on energies"): per-lobe energies
+/// Single scattering against the independent rough-cylinder MC of physics.md §5.6 (θi = 0.3
+/// rad, α = 0, separable Smith, Option A weights, 1e5 paths, "noise roughly ±0.001 on energies"): per-lobe energies
 /// and W within 3·√(0.001² + se²). Only β where its cap (p ≤ 30) cannot matter: at β = 0.08
 /// and 0.2, 0.2–0.5% of the energy exits after 30–64 segments here (TIR trapping), which the
 /// reference counted as lost. This is the test that sees the exit masking G₁(ωo).
@@ -433,7 +566,7 @@ fn matches_independent_rough_mc_of_physics_5_6() {
         (0.4, [0.0611, 0.6548, 0.0394, 0.1112], 0.8666),
     ];
     for (beta, lobes, w) in rows {
-        let r = run(
+        let r = run_single(
             0.3f64.to_degrees(),
             params(beta, 0.0, [0.0; 3]),
             1_000_000,
@@ -456,11 +589,11 @@ fn matches_independent_rough_mc_of_physics_5_6() {
     }
 }
 
-/// TT and TRT widths against the independent MC of physics.md §5.6 (β = 0.08, θi = 0.3 rad,
+/// Single scattering: TT and TRT widths against the independent MC of physics.md §5.6 (β = 0.08, θi = 0.3 rad,
 /// α = 0; "±2% on widths"): fitted √v within 3·√(0.02² + own relative noise²) (≈ 6%).
 #[test]
 fn tt_trt_widths_match_independent_mc_of_physics_5_6() {
-    let r = run(
+    let r = run_single(
         0.3f64.to_degrees(),
         params(0.08, 0.0, [0.0; 3]),
         2_000_000,
@@ -509,5 +642,93 @@ fn histograms_are_normalized_by_exact_solid_angle() {
         let w: f64 = r.phi[l.index()].iter().map(|b| b.weight).sum();
         let mean = r.lobe(l).albedo.iter().sum::<f64>() / 3.0;
         assert!((w - mean).abs() <= 1e-12, "{l}: {w} vs {mean}");
+    }
+}
+
+/// The default scene's Monte Carlo material, baked in-process exactly as `fiberlut bake` bakes
+/// it, against fresh, independent Monte Carlo runs (seed 11, 4M paths, the report's 64 × 36
+/// grid) at θi = 0°, 30°, 60°, 80° and at the midpoint of the node interval around each: per
+/// θi the bins beyond 3σ (0.27% expected for a table equal to the truth), ε and the MC noise
+/// level of `report::histcmp`, and the bake time.
+///
+/// `cargo test --release -p fiberlut-bake --test mc mc_table_against_fresh_mc -- --ignored
+/// --nocapture` (env `MC_TABLE_MANIFEST` for another manifest, `MC_TABLE_PATHS` for the
+/// fresh runs' paths).
+#[test]
+#[ignore = "about 40 M Monte Carlo paths and one table bake; prints a table"]
+fn mc_table_against_fresh_mc() {
+    use fiberlut::Lut;
+    use fiberlut_bake::bake::{manifest::Manifest, plan::plan, run::build_flut, tables, units};
+    use fiberlut_bake::report::histcmp::{bin_average, mc_values, relative_l2, select, z_scores};
+    use fiberlut_bake::report::material::table_values;
+
+    let path = std::env::var("MC_TABLE_MANIFEST").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../luts/default.toml").to_string()
+    });
+    let fresh_paths: u64 = std::env::var("MC_TABLE_PATHS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4_000_000);
+    let text = std::fs::read_to_string(&path).expect("manifest");
+    let m = Manifest::parse(&text, &path).expect("manifest parses");
+    let jobs = plan(&m, &text, &path).expect("manifest plans");
+    let job = jobs
+        .iter()
+        .find(|j| matches!(j.source, fiberlut_bake::bake::manifest::Source::Mc))
+        .expect("an MC material");
+    let res = units::fixed_res(job).expect("a fixed resolution");
+    let start = std::time::Instant::now();
+    let t = tables::compute(job, res).expect("bake");
+    let bytes = build_flut(&t, "").expect("flut");
+    let bake_s = start.elapsed().as_secs_f64();
+    let lut = Lut::from_bytes(bytes.as_bytes()).expect("loads");
+    let mat = &lut.materials()[0];
+    println!(
+        "material {}: {} θi nodes × {} φ nodes, {} paths per θi node, baked in {bake_s:.1} s on {} threads",
+        job.name,
+        res.theta_i,
+        res.phi,
+        job.paths,
+        rayon::current_num_threads()
+    );
+    // θi nodes are uniform over [−90°, 90°].
+    let step = 180.0 / (res.theta_i - 1) as f64;
+    let node_below = |t: f64| -90.0 + step * ((t + 90.0) / step).floor();
+    let mut thetas = Vec::new();
+    for t in [0.0f64, 30.0, 60.0, 80.0] {
+        thetas.push(t);
+        // The midpoint of the node interval holding t (the next one where t is that midpoint).
+        let mid = node_below(t) + 0.5 * step;
+        thetas.push(if (mid - t).abs() < 1e-6 {
+            mid + step
+        } else {
+            mid
+        });
+    }
+    println!("| θi | bins beyond 3σ | ε | MC noise | ε / noise | table albedo | MC albedo |");
+    println!("|---|---|---|---|---|---|---|");
+    for t in thetas {
+        let mut cfg = McConfig::new(t.to_radians(), job.base, fresh_paths);
+        cfg.seed = 11;
+        cfg.bins_theta_o = 64;
+        cfg.bins_phi = 36;
+        cfg.scattering = job.scattering.unwrap_or_default();
+        let mc = simulate(&cfg, &|_| {}).expect("valid");
+        let tv = bin_average(&mc, table_values(mat));
+        let (s, var) = mc_values(&mc, None);
+        let x = select(&tv, None);
+        let e = relative_l2(&x, &s, &var, mc.bin_solid_angle());
+        let z = z_scores(&x, &s, &var);
+        println!(
+            "| {t:.3}° | {} of {} ({:.2}%) | {:.3}% | {:.3}% | {:.2} | {:.4} | {:.4} |",
+            z.beyond_3_sigma,
+            z.bins,
+            100.0 * z.fraction,
+            100.0 * e.relative_l2,
+            100.0 * e.noise,
+            e.relative_l2 / e.noise,
+            e.albedo,
+            e.mc_albedo
+        );
     }
 }

@@ -256,6 +256,9 @@ pub struct MaterialSpec {
     pub paths: Option<Spanned<u64>>,
     /// Monte Carlo seed (model = "mc").
     pub seed: Option<u64>,
+    /// Monte Carlo light transport on the microsurface (model = "mc"): "multiple" (default,
+    /// the Smith random walk) or "single" (docs/mc.md).
+    pub scattering: Option<Spanned<String>>,
 }
 
 /// A manifest that cannot be used, with where the problem is.

@@ -48,6 +48,7 @@ pub fn row_config(job: &Job, combo: &[usize], theta_i: f64, res: Res) -> McConfi
         job.paths,
     );
     cfg.seed = job.seed;
+    cfg.scattering = job.scattering.unwrap_or_default();
     let bins_sin = match job.representation {
         Representation::Lobe => LOBE_BINS_SIN,
         Representation::Dense => 2 * (res.theta_o - 1),

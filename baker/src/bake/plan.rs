@@ -12,6 +12,7 @@ use super::manifest::{
     LobeSelection, Manifest, ManifestError, MaterialSpec, ParamValue, Representation, Resolution,
     Source,
 };
+use crate::mc::path::Scattering;
 use crate::model::registry::ModelKind;
 use crate::physics::absorption::{sigma_a_from_color, sigma_a_from_melanin};
 
@@ -83,9 +84,20 @@ pub struct Job {
     /// Monte Carlo paths per θi node and seed.
     pub paths: u64,
     pub seed: u64,
+    /// Monte Carlo light transport on the microsurface; `None` for analytic sources (so that
+    /// their input hashes do not depend on it).
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "ser_scattering"
+    )]
+    pub scattering: Option<Scattering>,
     /// Parameters at the first node of every axis (the only node when there is no axis).
     #[serde(serialize_with = "ser_params")]
     pub base: FiberParams,
+}
+
+fn ser_scattering<S: serde::Serializer>(s: &Option<Scattering>, ser: S) -> Result<S::Ok, S::Error> {
+    ser.serialize_str(s.unwrap_or_default().name())
 }
 
 fn ser_source<S: serde::Serializer>(s: &Source, ser: S) -> Result<S::Ok, S::Error> {
@@ -391,6 +403,25 @@ pub fn plan(manifest: &Manifest, text: &str, path: &str) -> Result<Vec<Job>, Man
             }
             (None, _) => DEFAULT_MC_PATHS,
         };
+        let scattering = match (&spec.scattering, source) {
+            (Some(v), Source::Mc) => Some(Scattering::from_name(v.get_ref()).ok_or_else(|| {
+                ctx.err(
+                    v.span(),
+                    format!(
+                        "material '{name}': scattering = \"{}\" is unknown (expected \"multiple\" or \"single\")",
+                        v.get_ref()
+                    ),
+                )
+            })?),
+            (Some(v), _) => {
+                return Err(ctx.err(
+                    v.span(),
+                    format!("material '{name}': scattering applies to model = \"mc\" only"),
+                ))
+            }
+            (None, Source::Mc) => Some(Scattering::default()),
+            (None, _) => None,
+        };
         let base = resolve_params(spec, |n| {
             axes.iter().find(|(a, _)| a.name == n).map(|(a, _)| a.lo)
         });
@@ -404,6 +435,7 @@ pub fn plan(manifest: &Manifest, text: &str, path: &str) -> Result<Vec<Job>, Man
             lobes: spec.lobes.clone(),
             paths,
             seed: spec.seed.unwrap_or(1),
+            scattering,
             base,
         });
     }

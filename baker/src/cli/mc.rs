@@ -8,7 +8,7 @@ use clap::Args;
 use fiberlut::Lobe;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::mc::{self, fit::fit_all, path::Projection, McConfig};
+use crate::mc::{self, fit::fit_all, path::Projection, path::Scattering, McConfig};
 
 /// Arguments of `fiberlut mc`. Angles in degrees.
 #[derive(Args, Debug, Clone)]
@@ -37,6 +37,11 @@ pub struct McArgs {
     /// alpha = 0; see docs/mc.md.
     #[arg(long, default_value = "macro", value_parser = ["macro", "meso"])]
     pub projection: String,
+    /// Light transport on the microsurface of each interface: `multiple` (the Smith random
+    /// walk, energy-conserving) or `single` (one facet, light masked by the microsurface is
+    /// lost); see docs/mc.md.
+    #[arg(long, default_value = "multiple", value_parser = ["multiple", "single"])]
+    pub scattering: String,
     /// Write the per-lobe histograms of S (1/sr) to this OpenEXR file.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -69,6 +74,7 @@ pub fn config(args: &McArgs) -> anyhow::Result<McConfig> {
         } else {
             Projection::Macro
         },
+        scattering: Scattering::from_name(&args.scattering).unwrap_or_default(),
     };
     cfg.validate()?;
     Ok(cfg)
@@ -119,13 +125,14 @@ fn table(r: &mc::McResult, seconds: f64) -> String {
     let p = &c.params;
     wl!(
         out,
-        "mc  theta_i = {:.3}°  eta = {}  beta = {}  alpha = {}°  sigma_a = {:?}  projection = {}",
+        "mc  theta_i = {:.3}°  eta = {}  beta = {}  alpha = {}°  sigma_a = {:?}  projection = {}  scattering = {}",
         c.theta_i.to_degrees(),
         p.eta,
         p.beta,
         crate::mc::json::deg(p.alpha),
         p.sigma_a.0,
-        c.projection.name()
+        c.projection.name(),
+        c.scattering.name()
     );
     wl!(
         out,

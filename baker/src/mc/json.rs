@@ -1,6 +1,6 @@
 //! The `mc --json` document of contract.md §3.
 //!
-//! Extensions beyond the contract (allowed by it): `params.projection`, `lost_stderr`, `lost_by_cause` (the parts
+//! Extensions beyond the contract (allowed by it): `params.projection`, `params.scattering`, `lost_stderr`, `lost_by_cause` (the parts
 //! of `lost` by what ended the paths, plus `weight_complement`; docs/mc.md), `bins_theta_o`, `bins_phi`,
 //! and per φ bin `weight_stderr` and the moment fit `cone` (degrees) and `variance`
 //! (radians², of M_c), present where the bin is not empty. `weight` is the mean of RGB.
@@ -20,6 +20,7 @@ struct Params {
     alpha: f64,
     sigma_a: [f64; 3],
     projection: &'static str,
+    scattering: &'static str,
 }
 
 #[derive(Serialize)]
@@ -104,6 +105,7 @@ pub fn to_json(result: &McResult, seconds: f64) -> String {
             alpha: deg(c.params.alpha),
             sigma_a: c.params.sigma_a.0,
             projection: c.projection.name(),
+            scattering: c.scattering.name(),
         },
         paths: c.paths,
         seed: c.seed,

@@ -1,8 +1,11 @@
 //! The Monte Carlo ground truth: light in an explicit rough dielectric cylinder
 //! (physics.md §3).
 //!
-//! * [`path`]: the tracer (one path; physics.md §3.2), with the interface of [`microfacet`]
-//!   (Beckmann D·cos sampling, separable Smith masking, Walter's weight; physics.md §3.3).
+//! * [`path`]: the tracer (one path; physics.md §3.2). Its interfaces are, by default, the
+//!   Smith microsurface random walk of [`walk`] (multiple scattering, Heitz et al. 2016, with the
+//!   visible-normal sampler of [`vndf`]), or single scattering on the interface of
+//!   [`microfacet`] (Beckmann D·cos sampling, separable Smith masking, Walter's weight;
+//!   physics.md §3.3).
 //! * [`simulate`]: N paths at one θi, in parallel and bit-identical for any thread count: a
 //!   counter-based RNG ([`rng`]) keyed by (seed, θi, path index), 64 fixed batches reduced in
 //!   batch order (rust-notes.md, rayon recipe).
@@ -20,11 +23,13 @@ pub mod json;
 pub mod microfacet;
 pub mod path;
 pub mod rng;
+pub mod vndf;
+pub mod walk;
 
 use fiberlut::{FiberParams, InvalidInput, Lobe};
 use rayon::prelude::*;
 
-use path::{trace, Cause, Projection, Scene};
+use path::{trace, Cause, Projection, Scattering, Scene};
 use rng::PathRng;
 
 /// Number of batches for the batch-means standard errors (physics.md §3.5 asks for ≥ 32).
@@ -64,6 +69,8 @@ pub struct McConfig {
     /// Which normal measures the power an interface intercepts ([`Projection`]; default
     /// `Macro`, the geometry of physics.md §3.1).
     pub projection: Projection,
+    /// Multiple (default) or single scattering on the microsurface ([`Scattering`]).
+    pub scattering: Scattering,
 }
 
 impl McConfig {
@@ -77,6 +84,7 @@ impl McConfig {
             bins_theta_o: 64,
             bins_phi: 36,
             projection: Projection::Macro,
+            scattering: Scattering::Multiple,
         }
     }
 
@@ -138,7 +146,8 @@ pub struct McResult {
     pub config: McConfig,
     /// Per lobe, indexed by [`Lobe::index`].
     pub lobes: [LobeAlbedo; 4],
-    /// Energy lost to masking, back-facing scales and the segment cap, with its stderr, RGB.
+    /// Energy lost (single scattering: masking, back-facing scales, the segment cap; multiple
+    /// scattering: the caps), with its stderr, RGB.
     pub lost: [f64; 3],
     pub lost_stderr: [f64; 3],
     /// `lost` split by what ended the paths, indexed by [`Cause`] as usize, RGB; the
@@ -373,6 +382,7 @@ impl Simulation {
         let p = &cfg.params;
         let scene = Scene {
             projection: cfg.projection,
+            scattering: cfg.scattering,
             ..Scene::new(p.eta, p.beta, p.alpha, p.sigma_a.0, cfg.theta_i)
         };
         Ok(Simulation {

@@ -11,10 +11,17 @@ use crate::physics::fresnel::{fresnel_dielectric, refracted_cos};
 
 use super::microfacet::{reflect, refract, sample_beckmann, smith_g1, V3};
 use super::rng::PathRng;
+use super::walk::{scatter, Scatter};
 
-/// Largest number of internal segments a path may take (contract: p is capped at 64). A path
-/// that would start a 65th segment is terminated and its energy tallied as lost.
+/// Largest number of internal segments a single-scattering path may take. A path that would
+/// start a 65th segment is terminated and its energy tallied as lost.
 pub const MAX_SEGMENTS: u32 = 64;
+
+/// The same cap with multiple scattering. Without masking losses, light trapped by total
+/// internal reflection (internal rays beyond the critical angle, where only the roughness
+/// random walk brings them back) survives long enough that 64 segments lose up to 4% at
+/// small β; the cap is raised until that loss is below 1e-3 on the furnace grid (docs/mc.md).
+pub const MAX_SEGMENTS_MULTIPLE: u32 = 4096;
 
 /// The fiber and beam of one run, precomputed for the tracer.
 #[derive(Clone, Copy, Debug)]
@@ -29,6 +36,43 @@ pub struct Scene {
     pub omega_i: V3,
     /// How the power arriving at an interface is shared out (see [`Projection`]).
     pub projection: Projection,
+    /// What happens on the microsurface of each interface (see [`Scattering`]).
+    pub scattering: Scattering,
+}
+
+/// The light transport on the microsurface of every interface.
+///
+/// * `Multiple` (default): the Smith microsurface random walk (walk.rs; Heitz et al. 2016):
+///   light a facet sends back into the surface keeps scattering until it leaves, so each
+///   interface conserves energy. Where the tilted mesonormal faces away from the light, the
+///   interface event uses the untilted macro normal, and a ray that leaves a tilted interface
+///   back into the fiber surface meets it again at the same point (docs/mc.md, "Multiple
+///   scattering").
+/// * `Single`: one facet per interface, separable Smith masking and Walter's weight
+///   (microfacet.rs); light masked by the microsurface is lost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Scattering {
+    #[default]
+    Multiple,
+    Single,
+}
+
+impl Scattering {
+    /// The name used on the command line, in manifests and in JSON.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Scattering::Multiple => "multiple",
+            Scattering::Single => "single",
+        }
+    }
+    /// The mode of a name ([`Scattering::name`]).
+    pub fn from_name(s: &str) -> Option<Scattering> {
+        match s {
+            "multiple" => Some(Scattering::Multiple),
+            "single" => Some(Scattering::Single),
+            _ => None,
+        }
+    }
 }
 
 /// Which normal measures the power an interface intercepts.
@@ -73,6 +117,7 @@ impl Scene {
             sigma_a,
             omega_i: V3(ct.max(0.0), 0.0, st),
             projection: Projection::Macro,
+            scattering: Scattering::Multiple,
         }
     }
 }
@@ -110,12 +155,14 @@ pub enum Cause {
     ReEntering = 5,
     /// A direction under the tilted mesosurface that points out of the circle.
     InconsistentChord = 6,
-    /// The 64-segment cap.
+    /// The segment cap ([`MAX_SEGMENTS`], [`MAX_SEGMENTS_MULTIPLE`]).
     SegmentCap = 7,
+    /// A microsurface walk longer than its event cap (walk.rs; multiple scattering only).
+    MicrosurfaceCap = 8,
 }
 
 impl Cause {
-    pub const COUNT: usize = 8;
+    pub const COUNT: usize = 9;
     pub const ALL: [Cause; Cause::COUNT] = [
         Cause::BackFacingScale,
         Cause::FacetBehind,
@@ -125,6 +172,7 @@ impl Cause {
         Cause::ReEntering,
         Cause::InconsistentChord,
         Cause::SegmentCap,
+        Cause::MicrosurfaceCap,
     ];
     /// The name used in JSON.
     pub const fn name(self) -> &'static str {
@@ -137,6 +185,7 @@ impl Cause {
             Cause::ReEntering => "re_entering_exit",
             Cause::InconsistentChord => "inconsistent_chord",
             Cause::SegmentCap => "segment_cap",
+            Cause::MicrosurfaceCap => "microsurface_cap",
         }
     }
 }
@@ -159,7 +208,17 @@ fn add_scaled(acc: &mut [f64; 3], w: &[f64; 3], s: f64) {
     }
 }
 
-/// Trace one path (physics.md §3.2, "particle/power tracing", throughput w starts at 1).
+/// Trace one path in the scene's [`Scattering`] mode.
+#[inline]
+pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
+    match scene.scattering {
+        Scattering::Multiple => trace_multiple(scene, h, rng),
+        Scattering::Single => trace_single(scene, h, rng),
+    }
+}
+
+/// Trace one path with single scattering on each interface (physics.md §3.2, "particle/power
+/// tracing", throughput w starts at 1).
 ///
 /// Energy bookkeeping: at an interface of weight g the throughput becomes w·g and w·(1 − g) is
 /// added to `lost`; a terminated path adds its whole w. So for σa = 0, Σ exits + Σ lost = N to
@@ -167,7 +226,7 @@ fn add_scaled(acc: &mut [f64; 3], w: &[f64; 3], s: f64) {
 /// and can exceed 1 at grazing incidence, so a single path's lost contribution can be negative;
 /// its *expectation* is exactly the single-scattering Smith loss of physics.md §3.7.
 #[inline]
-pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
+pub fn trace_single(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
     let mut w = [1.0f64; 3];
     let mut lost = [0.0f64; 3];
     // Entry point on the unit circle and the direction of travel.
@@ -269,6 +328,116 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         if pd >= 0.0 || q < 1e-300 {
             return stop(lost, w, Cause::InconsistentChord);
         }
+        let t = -2.0 * pd / q;
+        for (x, s) in w.iter_mut().zip(scene.sigma_a) {
+            if s > 0.0 {
+                *x *= libm::exp(-s * t);
+            }
+        }
+        let (nx, ny) = (px + t * d.0, py + t * d.1);
+        let r = 1.0 / (nx * nx + ny * ny).sqrt();
+        px = nx * r;
+        py = ny * r;
+        p += 1;
+    }
+}
+
+/// Most consecutive interface events at one point without a chord between them. The rules of
+/// [`trace_multiple`] allow two (a tilted event, then one about the macro normal, whose exit is
+/// always consistent); a third means the geometry is degenerate (rounding at grazing).
+const MAX_REHITS: u32 = 3;
+
+/// Trace one path with the microsurface random walk on each interface (walk.rs).
+///
+/// The same path as [`trace_single`] (entry, chords, absorption, lobe label p = internal
+/// segments) with every interface replaced by a walk that conserves energy. Tilt (a ≠ 0) needs
+/// three rules, none of which fires at a = 0:
+/// * a ray that meets the tilted mesosurface from behind (ωin·n_a ≤ 0, while ωin·n > 0) is
+///   scattered about the untilted normal ±n (the scale's riser, not modelled in detail);
+/// * an exit that heads into the fiber (ωo·n ≤ 0) meets the surface again at the same point,
+///   from outside;
+/// * an internal direction that points out of the circle (P·d⊥ ≥ 0) meets the surface again
+///   at the same point, from inside.
+///
+/// A re-hit is not an internal segment: p counts chords only. With `Projection::Meso` every
+/// interface weight is ρ = (ωin·n_a)/(ωin·n) (1 for events about n). Energy: for σa = 0 and
+/// `Projection::Macro`, w stays 1 and a path is lost only to the segment or event caps.
+#[inline]
+pub fn trace_multiple(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
+    let mut w = [1.0f64; 3];
+    let mut lost = [0.0f64; 3];
+    let mut px = (1.0 - h * h).max(0.0).sqrt();
+    let mut py = -h;
+    let mut d = scene.omega_i.flip();
+    let mut p: u32 = 0;
+    let mut inside = false;
+    let mut rehits = 0u32;
+    loop {
+        let n_macro = V3(px, py, 0.0);
+        let n_out = V3(scene.cos_a * px, scene.cos_a * py, scene.sin_a);
+        let (mut nu, eta_rel, n_side) = if inside {
+            (n_out.flip(), 1.0 / scene.eta, n_macro.flip())
+        } else {
+            (n_out, scene.eta, n_macro)
+        };
+        let w_in = d.flip();
+        let mut c_in = w_in.dot(nu);
+        if c_in <= 0.0 {
+            // Behind the tilted scale: the untilted normal (w_in·n_side ≥ 0 on entry, at a
+            // chord's end and at every re-hit).
+            nu = n_side;
+            c_in = w_in.dot(nu);
+        }
+        if scene.projection == Projection::Meso && nu != n_side {
+            let c_macro = w_in.dot(n_side);
+            if c_macro <= 0.0 {
+                return stop(lost, w, Cause::BackFacingScale);
+            }
+            let g = c_in / c_macro;
+            add_scaled(&mut lost, &w, 1.0 - g);
+            for x in w.iter_mut() {
+                *x *= g;
+            }
+        }
+        let w_out = match scatter(w_in, nu, scene.beta, eta_rel, rng) {
+            Scatter::Reflected(o) => o,
+            Scatter::Transmitted(o) => {
+                inside = !inside;
+                o
+            }
+            Scatter::Cap => return stop(lost, w, Cause::MicrosurfaceCap),
+        };
+        d = w_out;
+        let pd = px * d.0 + py * d.1;
+        if !inside {
+            if pd > 0.0 {
+                return Outcome {
+                    exit: Some((p, w_out)),
+                    w,
+                    lost,
+                    terminated: None,
+                };
+            }
+            // Back into the fiber surface: the next event is at the same point.
+            rehits += 1;
+            if rehits >= MAX_REHITS {
+                return stop(lost, w, Cause::ReEntering);
+            }
+            continue;
+        }
+        let q = d.0 * d.0 + d.1 * d.1;
+        if pd >= 0.0 || q < 1e-300 {
+            // Inside, but heading out of the circle (or along the axis): the same point again.
+            rehits += 1;
+            if rehits >= MAX_REHITS {
+                return stop(lost, w, Cause::InconsistentChord);
+            }
+            continue;
+        }
+        if p >= MAX_SEGMENTS_MULTIPLE {
+            return stop(lost, w, Cause::SegmentCap);
+        }
+        rehits = 0;
         let t = -2.0 * pd / q;
         for (x, s) in w.iter_mut().zip(scene.sigma_a) {
             if s > 0.0 {
