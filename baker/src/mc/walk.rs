@@ -162,8 +162,10 @@ mod tests {
 
     /// The single-scattering part of the walk is the height-correlated Smith BSDF:
     /// P(one event, reflected) = E_{m∼D cos}[F ⟨ωi·m⟩/(cos θi cos θm) · 1/(1 + Λi + Λo)] and
-    /// P(one event, transmitted) = E[(1 − F) ⟨ωi·m⟩/(cos θi cos θm) (1 + Λi) B(1 + Λi, 1 + Λo)]
-    /// (Heitz et al. 2016; the Beta function from ∫₀¹ (1 + Λi) c^Λi (1 − c)^Λo dc). The walk
+    /// P(one event, transmitted) = E[(1 − F) ⟨ωi·m⟩/(cos θi cos θm) B(1 + Λi, 1 + Λo)]
+    /// (Heitz et al. 2016: the visible normals carry 1/(1 + Λi), the first height has density
+    /// (1 + Λi) c^Λi in c = C₁(h), and the escape below is (1 − c)^Λo, so ∫₀¹ gives
+    /// (1 + Λi) B(1 + Λi, 1 + Λo)). The walk
     /// is counted by its events; the reference uses Option A sampling (microfacet.rs), an
     /// independent sampler of the facets.
     #[test]
@@ -206,7 +208,7 @@ mod tests {
                     let t = refract(wi, m, c, ct, eta);
                     if t.2 < 0.0 {
                         let lo = smith_lambda(-t.2, beta);
-                        let x = (1.0 - f) * g * (1.0 + li) * beta_fn(1.0 + li, 1.0 + lo);
+                        let x = (1.0 - f) * g * beta_fn(1.0 + li, 1.0 + lo);
                         ts += x;
                         ts2 += x * x;
                     }
