@@ -123,7 +123,7 @@ fn flut_expm1(x: f32) -> f32 {
     return exp(x) - 1.0;
 }
 
-// wrap_angle (physics.md §4.5): x wrapped to (−π, π] by floor, no loops.
+// wrap_angle (docs/theory.md §4.5): x wrapped to (−π, π] by floor, no loops.
 fn flut_wrap_angle(x: f32) -> f32 {
     let two_pi = 2.0 * FLUT_PI;
     let y = x + FLUT_PI - two_pi * floor((x + FLUT_PI) / two_pi);
