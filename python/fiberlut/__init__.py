@@ -419,11 +419,13 @@ def mc(
     bins_theta_o: int = 64,
     bins_phi: int = 36,
     projection: str = "macro",
+    scattering: str = "multiple",
     **params,
 ) -> McResult:
     """The Monte Carlo ground truth at θi (radians), as ``fiberlut mc``: reads ``eta``,
-    ``beta``, ``alpha`` (degrees) and the absorption. Bit-identical at any thread count."""
-    d = _native.mc(float(theta_i), _Params(_params(params)), int(paths), int(seed), int(bins_theta_o), int(bins_phi), str(projection))
+    ``beta``, ``alpha`` (degrees) and the absorption. ``scattering`` is ``"multiple"`` (the
+    microsurface random walk, the default) or ``"single"``. Bit-identical at any thread count."""
+    d = _native.mc(float(theta_i), _Params(_params(params)), int(paths), int(seed), int(bins_theta_o), int(bins_phi), str(projection), str(scattering))
     K, L = int(bins_theta_o), int(bins_phi)
     a = lambda k, *s: np.asarray(d[k], dtype=np.float64).reshape(s)  # noqa: E731
     return McResult(

@@ -110,7 +110,7 @@ class McResult:
     sin_theta_edges: npt.NDArray[np.float64]
     phi_edges: npt.NDArray[np.float64]
 
-def mc(theta_i: float, *, paths: int, seed: int = ..., bins_theta_o: int = ..., bins_phi: int = ..., projection: str = ..., **params: object) -> McResult:
+def mc(theta_i: float, *, paths: int, seed: int = ..., bins_theta_o: int = ..., bins_phi: int = ..., projection: str = ..., scattering: str = ..., **params: object) -> McResult:
     """The Monte Carlo ground truth at θi (radians)."""
 
 @dataclass

@@ -2,7 +2,10 @@
 
 use fiberlut::{Angles, Lobe};
 use fiberlut_bake::cli::params::{options, parse_model, ParamArgs};
-use fiberlut_bake::mc::{path::Projection, simulate, McConfig};
+use fiberlut_bake::mc::{
+    path::{Projection, Scattering},
+    simulate, McConfig,
+};
 use fiberlut_bake::model::registry::{build, ModelKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -188,6 +191,7 @@ pub fn mc<'py>(
     bins_theta_o: usize,
     bins_phi: usize,
     projection: &str,
+    scattering: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let projection = match projection {
         "macro" => Projection::Macro,
@@ -198,6 +202,11 @@ pub fn mc<'py>(
             )))
         }
     };
+    let scattering = Scattering::from_name(scattering).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "invalid scattering: '{scattering}' (expected multiple or single)"
+        ))
+    })?;
     let cfg = McConfig {
         theta_i,
         params: params.resolve()?,
@@ -206,6 +215,7 @@ pub fn mc<'py>(
         bins_theta_o,
         bins_phi,
         projection,
+        scattering,
     };
     cfg.validate()
         .map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -82,6 +82,8 @@ def test_mc_errors():
         fiberlut.mc(2.0, paths=6400)
     with pytest.raises(ValueError, match="projection"):
         fiberlut.mc(0.1, paths=6400, projection="micro")
+    with pytest.raises(ValueError, match="scattering"):
+        fiberlut.mc(0.1, paths=6400, scattering="double")
     with pytest.raises(ValueError, match="bins_phi"):
         fiberlut.mc(0.1, paths=6400, bins_phi=0)
 
