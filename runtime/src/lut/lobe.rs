@@ -11,6 +11,8 @@ use crate::longitudinal::{V_MAX, V_MIN};
 use crate::query::{Eval, Lod};
 use crate::real::Real;
 
+const QUARTER_PI: f32 = core::f32::consts::FRAC_PI_4;
+
 const PI: f32 = core::f32::consts::PI;
 
 /// M_c(θo | θc, v) in f32 (d'Eon et al. 2011, Eq. 7, in cone form; docs/runtime.md): the
@@ -49,7 +51,12 @@ pub(super) fn mc(theta_o: f32, cos_o: f32, theta_c: f32, v: f32) -> f32 {
 /// d'Eon et al. 2013): the cosine of the angle ψ to the cone axis from
 /// w = 1 − cos ψ = −v ln(1 + (1 − u₁)(e^{−2/v} − 1)), the rotation about the axis from u₂,
 /// and sin θo = cos ψ sin θc + sin ψ cos ρ cos θc. Only cos ρ enters, and ρ = πu₂ has the
-/// same cos ρ distribution as a uniform angle over the full circle. One log and one asin;
+/// same cos ρ distribution as a uniform angle over the full circle.
+///
+/// θo is not taken as asin(sin θo): near the poles that loses the lobe (asin(1 − 6e-8) is
+/// 3.5e-4 from π/2, far outside a cone of width 1e-5). Instead the distance to the nearer
+/// pole, d = 1 ∓ sin θo, is formed without cancellation from 1 ∓ sin θc = 2 sin²(π/4 ∓ θc/2)
+/// and w, and θo = ±(π/2 − 2 asin √(d/2)) (an asin argument ≤ 1/√2). One log and one asin;
 /// the rest are the polynomials of [`fast`].
 #[inline]
 pub(super) fn sample_cone(theta_c: f32, v: f32, u1: f32, u2: f32) -> f32 {
@@ -58,13 +65,26 @@ pub(super) fn sample_cone(theta_c: f32, v: f32, u1: f32, u2: f32) -> f32 {
     let inner = libm::log1pf(-(1.0 - u1) * fast::one_minus_exp_neg(2.0 / v));
     // w ∈ [0, 2] up to rounding.
     let w = (-v * inner).clamp_to(0.0, 2.0);
-    let cos_psi = 1.0 - w;
     let sin_psi = (w * (2.0 - w)).safe_sqrt();
+    let theta_c = theta_c.clamp_to(-HALF_PI, HALF_PI);
     let (s_c, c_c) = fast::sin_cos(theta_c);
     // cos(πu₂) = sin(π/2 − πu₂), an argument in [−π/2, π/2].
     let cos_rho = fast::sin(HALF_PI - PI * u2.clamp_to(0.0, 1.0));
-    let sin_o = cos_psi * s_c + sin_psi * cos_rho * c_c.max(0.0);
-    sin_o.safe_asin()
+    let t = sin_psi * cos_rho * c_c.max(0.0);
+    // sin θo = sin θc − w sin θc + t; its distances to +1 and −1, each without cancellation
+    // (π/4 ∓ θc/2 ∈ [0, π/2]).
+    let g_n = fast::sin(QUARTER_PI - 0.5 * theta_c);
+    let g_s = fast::sin(QUARTER_PI + 0.5 * theta_c);
+    let to_north = 2.0 * g_n * g_n + w * s_c - t;
+    let to_south = 2.0 * g_s * g_s - w * s_c + t;
+    let (d, sign) = if to_north <= to_south {
+        (to_north, 1.0)
+    } else {
+        (to_south, -1.0)
+    };
+    // d ∈ [0, 1] up to rounding: the nearer pole is at most 90° away.
+    let half = (0.5 * d.clamp_to(0.0, 1.0)).safe_sqrt();
+    sign * (HALF_PI - 2.0 * half.safe_asin())
 }
 
 impl Material<'_> {
@@ -254,6 +274,39 @@ impl Material<'_> {
 mod tests {
     use super::*;
     use crate::longitudinal;
+
+    /// Narrow cones at and next to the poles: every sample lies within a few σ of the cone,
+    /// where M_c is positive (a sample of θo = asin(sin θo) lands 3.5e-4 from a cone at
+    /// 1.5707963 and has M_c = 0 there, for σ = 1e-5).
+    #[test]
+    fn sample_cone_keeps_narrow_polar_lobes() {
+        for &tc in &[
+            HALF_PI,
+            1.570_796_3,
+            1.570_79,
+            1.57,
+            -HALF_PI,
+            -1.570_796_3,
+            -1.57,
+        ] {
+            for &v in &[1e-10f32, 1e-8, 1e-6] {
+                let sigma = v.sqrt();
+                for i in 0..64 {
+                    for j in 0..16 {
+                        let u1 = (i as f32 + 0.5) / 64.0;
+                        let u2 = (j as f32 + 0.5) / 16.0;
+                        let to = sample_cone(tc, v, u1, u2);
+                        assert!(
+                            (to - tc).abs() <= 8.0 * sigma + 3e-7,
+                            "θc {tc} v {v} u ({u1}, {u2}): θo {to}"
+                        );
+                        let m = mc(to, libm::cosf(to).max(0.0), tc, v);
+                        assert!(m > 0.0, "θc {tc} v {v} u ({u1}, {u2}): M_c(θo {to}) = {m}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn mc_matches_longitudinal_mc() {
