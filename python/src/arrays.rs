@@ -38,6 +38,15 @@ impl In {
     }
 }
 
+/// The input array `(address, length)` that a wrapper of `fiberlut/_arrays.py` passes.
+///
+/// # Safety
+/// As [`In::slice`].
+pub unsafe fn input<'a>((addr, len): (usize, usize)) -> &'a [f32] {
+    // SAFETY: the caller's contract.
+    unsafe { In { addr, len }.slice() }
+}
+
 impl Out {
     /// # Safety
     /// As [`In::slice`], for an array this call owns exclusively (freshly allocated with

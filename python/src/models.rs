@@ -11,7 +11,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{check_finite, check_theta, for_blocks, In, Out, Shared};
+use crate::arrays::{check_finite, check_theta, for_blocks, input, Out, Shared};
 
 /// Model parameters as the command line takes them (alpha in degrees): eta, beta, beta_m,
 /// beta_n, alpha, sigma_a, eumelanin, pheomelanin, color.
@@ -112,21 +112,9 @@ pub fn model_eval(
     // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
     let (ti, to, phi, ol, ot) = unsafe {
         (
-            In {
-                addr: ti.0,
-                len: ti.1,
-            }
-            .slice(),
-            In {
-                addr: to.0,
-                len: to.1,
-            }
-            .slice(),
-            In {
-                addr: phi.0,
-                len: phi.1,
-            }
-            .slice(),
+            input(ti),
+            input(to),
+            input(phi),
             Shared::of(
                 Out {
                     addr: out.0,

@@ -9,7 +9,7 @@ use fiberlut_bake::cli::lut::{select, TableArgs};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::arrays::{check_finite, check_theta, check_unit, for_blocks, In, Out, Shared};
+use crate::arrays::{check_finite, check_theta, check_unit, for_blocks, input, Out, Shared};
 
 /// A loaded table. `lut` views the bytes of `map`; it is declared first so that it is dropped
 /// first.
@@ -170,21 +170,9 @@ impl Table {
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
         let (ti, to, phi) = unsafe {
             (
-                In {
-                    addr: ti.0,
-                    len: ti.1,
-                }
-                .slice(),
-                In {
-                    addr: to.0,
-                    len: to.1,
-                }
-                .slice(),
-                In {
-                    addr: phi.0,
-                    len: phi.1,
-                }
-                .slice(),
+                input(ti),
+                input(to),
+                input(phi),
             )
         };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
@@ -224,21 +212,9 @@ impl Table {
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
         let (ti, to, phi) = unsafe {
             (
-                In {
-                    addr: ti.0,
-                    len: ti.1,
-                }
-                .slice(),
-                In {
-                    addr: to.0,
-                    len: to.1,
-                }
-                .slice(),
-                In {
-                    addr: phi.0,
-                    len: phi.1,
-                }
-                .slice(),
+                input(ti),
+                input(to),
+                input(phi),
             )
         };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
@@ -275,21 +251,9 @@ impl Table {
         // SAFETY: the wrapper's contract.
         let (ti, to, phi, o) = unsafe {
             (
-                In {
-                    addr: ti.0,
-                    len: ti.1,
-                }
-                .slice(),
-                In {
-                    addr: to.0,
-                    len: to.1,
-                }
-                .slice(),
-                In {
-                    addr: phi.0,
-                    len: phi.1,
-                }
-                .slice(),
+                input(ti),
+                input(to),
+                input(phi),
                 Out { addr: out, len: n }.f32(),
             )
         };
@@ -325,11 +289,7 @@ impl Table {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract.
         let ti = unsafe {
-            In {
-                addr: ti.0,
-                len: ti.1,
-            }
-            .slice()
+            input(ti)
         };
         check_lens(n, &[ti.len()])?;
         check_theta("theta_i", ti)?;
@@ -366,16 +326,8 @@ impl Table {
         // SAFETY: the wrapper's contract.
         let (ti, u) = unsafe {
             (
-                In {
-                    addr: ti.0,
-                    len: ti.1,
-                }
-                .slice(),
-                In {
-                    addr: u.0,
-                    len: u.1,
-                }
-                .slice(),
+                input(ti),
+                input(u),
             )
         };
         check_lens(n, &[ti.len()])?;
@@ -550,11 +502,7 @@ impl Table {
         let (u, wi, _) = unsafe { world_inputs(n, u, wi, None)? };
         // SAFETY: the wrapper's contract.
         let rnd = unsafe {
-            In {
-                addr: rnd.0,
-                len: rnd.1,
-            }
-            .slice()
+            input(rnd)
         };
         check_lens(3 * n, &[rnd.len()])?;
         check_unit("u", rnd)?;
@@ -695,22 +643,10 @@ unsafe fn world_inputs<'a>(
     // SAFETY: the caller's contract.
     let (u, wi, wo) = unsafe {
         (
-            In {
-                addr: u.0,
-                len: u.1,
-            }
-            .slice(),
-            In {
-                addr: wi.0,
-                len: wi.1,
-            }
-            .slice(),
+            input(u),
+            input(wi),
             wo.map(|w| {
-                In {
-                    addr: w.0,
-                    len: w.1,
-                }
-                .slice()
+                input(w)
             }),
         )
     };

@@ -59,13 +59,12 @@ def _chi2(props, wi, res, bsdf_type="fiberlut"):
 
 
 #: (table, direction index) that Mitsuba's χ² test accepts at res=101 (measured); it rejects
-#: the other 19 of 24, marked xfail (strict at res=101, so a mark fails once the cause is
-#: fixed). The rejections trace to the table runtime, not to the plugin: `Material.pdf` equals
-#: mean S / mean albedo and every sample's weight equals the albedo (test_table.py), yet the
-#: runtime's sampler puts less mass than its pdf in the last φ cell next to |φ| = π for the
-#: lobe-form deon14 tables (dark_brown at θi = 0.2: −38σ in that cell of a 4·10⁶-sample φ
-#: histogram, pdf integral 1.004). The near-tangent direction wi3 is rejected on every table;
-#: its cause is not located (docs/mitsuba.md).
+#: the other 19 of 24, marked xfail (strict at res=101, so a mark fails once the outcome
+#: changes). The rejections come from the test's own integration of the pdf, not from the
+#: sampler: the deon14 tables' R lobe narrows to a near-δ cone (σ = 1e-5 rad) at |φ| = π, and
+#: the 4-point trapezoid rule per cell either hits or misses it. Integrated with nodes across
+#: each cone, the pdf matches the sampler's histogram cell for cell
+#: (runtime/tests/narrow_lobes.rs; docs/mitsuba.md).
 ACCEPTED_101 = {("light_fur", 0), ("light_fur", 1), ("light_fur", 2), ("mc_medium_brown", 0), ("mc_medium_brown", 2)}
 REJECTED_101 = {(p.stem, k) for p in TABLES for k in range(4)} - ACCEPTED_101
 
@@ -76,7 +75,7 @@ def _cases():
             for res in (101, 301):
                 marks = []
                 if (path.stem, k) in REJECTED_101:
-                    marks = [pytest.mark.xfail(strict=res == 101, reason="runtime sampler/pdf mismatch near |phi| = pi")]
+                    marks = [pytest.mark.xfail(strict=res == 101, reason="4-point cell quadrature misses the near-delta R cone at |phi| = pi")]
                 yield pytest.param(path, k, res, marks=marks, id=f"{path.stem}-wi{k}-res{res}")
 
 
