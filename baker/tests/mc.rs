@@ -561,7 +561,7 @@ fn deterministic_across_thread_counts() {
 /// and 0.2, 0.2–0.5% of the energy exits after 30–64 segments here (TIR trapping), which the
 /// reference counted as lost. This is the test that sees the exit masking G₁(ωo).
 #[test]
-fn matches_independent_rough_mc_of_physics_5_6() {
+fn matches_independent_rough_mc_of_theory_5_6() {
     let rows = [
         (0.02, [0.0771, 0.8529, 0.0553, 0.0120], 0.9973),
         (0.4, [0.0611, 0.6548, 0.0394, 0.1112], 0.8666),
@@ -593,7 +593,7 @@ fn matches_independent_rough_mc_of_physics_5_6() {
 /// Single scattering: TT and TRT widths against the independent MC of docs/theory.md §5.6 (β = 0.08, θi = 0.3 rad,
 /// α = 0; "±2% on widths"): fitted √v within 3·√(0.02² + own relative noise²) (≈ 6%).
 #[test]
-fn tt_trt_widths_match_independent_mc_of_physics_5_6() {
+fn tt_trt_widths_match_independent_mc_of_theory_5_6() {
     let r = run_single(
         0.3f64.to_degrees(),
         params(0.08, 0.0, [0.0; 3]),

@@ -279,7 +279,7 @@ fn r_lobe_equals_seed_closed_forms() {
 }
 
 #[test]
-fn reference_r_values_physics_5_6() {
+fn reference_r_values_of_theory_5_6() {
     // Table at α = −3° in the sign of docs/theory.md §5.6 (normals toward +u) = contract alpha = +3°;
     // β = 0.1, θi = 20°.
     let m = model(1.55, 0.1, 3.0, 0.0);
