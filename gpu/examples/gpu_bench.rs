@@ -54,15 +54,8 @@ fn main() {
             .filter(|a| a.role == AxisRole::Param)
             .map(|a| (a.lo as f32, a.hi as f32))
             .collect();
-        // SplitMix64, as in the tests.
-        let mut state = 12345u64;
-        let mut u = || {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = fiberlut::rng::SplitMix64::new(12345);
+        let mut u = || rng.next_f32();
         let hp = core::f32::consts::FRAC_PI_2;
         let pts: Vec<GpuPoint> = (0..n)
             .map(|_| {

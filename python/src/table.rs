@@ -168,13 +168,7 @@ impl Table {
     ) -> PyResult<()> {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
-        let (ti, to, phi) = unsafe {
-            (
-                input(ti),
-                input(to),
-                input(phi),
-            )
-        };
+        let (ti, to, phi) = unsafe { (input(ti), input(to), input(phi)) };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
         check_theta("theta_i", ti)?;
         check_theta("theta_o", to)?;
@@ -210,13 +204,7 @@ impl Table {
     ) -> PyResult<f64> {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract (arrays::In::slice, arrays::Out::f32).
-        let (ti, to, phi) = unsafe {
-            (
-                input(ti),
-                input(to),
-                input(phi),
-            )
-        };
+        let (ti, to, phi) = unsafe { (input(ti), input(to), input(phi)) };
         check_lens(n, &[ti.len(), to.len(), phi.len()])?;
         let o = unsafe { outs3(n, out) }?;
         Ok(py.allow_threads(|| {
@@ -288,9 +276,7 @@ impl Table {
     ) -> PyResult<()> {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract.
-        let ti = unsafe {
-            input(ti)
-        };
+        let ti = unsafe { input(ti) };
         check_lens(n, &[ti.len()])?;
         check_theta("theta_i", ti)?;
         let o = unsafe { outs3(n, out) }?;
@@ -324,12 +310,7 @@ impl Table {
     ) -> PyResult<()> {
         let (mat, params, lod) = self.select(&sel)?;
         // SAFETY: the wrapper's contract.
-        let (ti, u) = unsafe {
-            (
-                input(ti),
-                input(u),
-            )
-        };
+        let (ti, u) = unsafe { (input(ti), input(u)) };
         check_lens(n, &[ti.len()])?;
         check_lens(3 * n, &[u.len()])?;
         check_theta("theta_i", ti)?;
@@ -501,9 +482,7 @@ impl Table {
         let (mat, params, lod) = self.select(&sel)?;
         let (u, wi, _) = unsafe { world_inputs(n, u, wi, None)? };
         // SAFETY: the wrapper's contract.
-        let rnd = unsafe {
-            input(rnd)
-        };
+        let rnd = unsafe { input(rnd) };
         check_lens(3 * n, &[rnd.len()])?;
         check_unit("u", rnd)?;
         // SAFETY: the wrapper's contract.
@@ -641,15 +620,7 @@ unsafe fn world_inputs<'a>(
     wo: Option<(usize, usize)>,
 ) -> PyResult<World<'a>> {
     // SAFETY: the caller's contract.
-    let (u, wi, wo) = unsafe {
-        (
-            input(u),
-            input(wi),
-            wo.map(|w| {
-                input(w)
-            }),
-        )
-    };
+    let (u, wi, wo) = unsafe { (input(u), input(wi), wo.map(|w| input(w))) };
     let mut lens = vec![u.len(), wi.len()];
     lens.extend(wo.map(|w| w.len()));
     check_lens(3 * n, &lens)?;

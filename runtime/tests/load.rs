@@ -26,7 +26,7 @@ fn digest(m: &Material, a: u64, b: u64) -> u64 {
     };
     let q = Query::FULL;
     for k in a..b {
-        let mut r = Rng(k.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut r = Rng(k.wrapping_mul(fiberlut::rng::GAMMA));
         let ti = (r.f32() - 0.5) * core::f32::consts::PI;
         if k % 2 == 0 {
             let to = (r.f32() - 0.5) * core::f32::consts::PI;

@@ -60,20 +60,23 @@ pub fn gpu_or_skip() -> Option<Gpu> {
     }
 }
 
-/// SplitMix64: a deterministic generator for the test points.
-pub struct Rng(u64);
+/// The SplitMix64 stream of `fiberlut::rng`, for the test points.
+pub struct Rng {
+    stream: fiberlut::rng::SplitMix64,
+}
+
+/// The stream started at `seed`.
+#[allow(non_snake_case)]
+pub fn Rng(seed: u64) -> Rng {
+    Rng {
+        stream: fiberlut::rng::SplitMix64::new(seed),
+    }
+}
 
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
     /// Uniform in [0, 1).
     fn f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+        self.stream.next_f32()
     }
     fn range(&mut self, lo: f32, hi: f32) -> f32 {
         lo + (hi - lo) * self.f32()

@@ -280,14 +280,16 @@ mod tests {
     /// 1.5707963 and has M_c = 0 there, for σ = 1e-5).
     #[test]
     fn sample_cone_keeps_narrow_polar_lobes() {
+        // The f32 just below π/2 (1.5707963), 6e-6 below it, and 0.8e-3 below it.
+        let below = f32::from_bits(HALF_PI.to_bits() - 1);
         for &tc in &[
             HALF_PI,
-            1.570_796_3,
-            1.570_79,
-            1.57,
+            below,
+            HALF_PI - 6e-6,
+            HALF_PI - 8e-4,
             -HALF_PI,
-            -1.570_796_3,
-            -1.57,
+            -below,
+            -(HALF_PI - 8e-4),
         ] {
             for &v in &[1e-10f32, 1e-8, 1e-6] {
                 let sigma = v.sqrt();

@@ -7,16 +7,14 @@ use fiberlut::{AlignedBytes, LobeMask, Material, Query, Rgb};
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// SplitMix64: deterministic, good enough for tests.
+/// The SplitMix64 stream of `fiberlut::rng` (state = the tuple field), with the helpers the
+/// tests use.
 pub struct Rng(pub u64);
 
 impl Rng {
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0 = self.0.wrapping_add(fiberlut::rng::GAMMA);
+        fiberlut::rng::mix64(self.0)
     }
     /// Uniform in [0, 1) with 24 bits.
     pub fn f32(&mut self) -> f32 {
