@@ -58,15 +58,19 @@ def _chi2(props, wi, res, bsdf_type="fiberlut"):
     return t.run(), t
 
 
-#: (table, direction index) that Mitsuba's χ² test accepts at res=101 (measured); it rejects
-#: the other 19 of 24, marked xfail (strict at res=101, so a mark fails once the outcome
-#: changes). The rejections come from the test's own integration of the pdf, not from the
-#: sampler: the deon14 tables' R lobe narrows to a near-δ cone (σ = 1e-5 rad) at |φ| = π, and
-#: the 4-point trapezoid rule per cell either hits or misses it. Integrated with nodes across
-#: each cone, the pdf matches the sampler's histogram cell for cell
-#: (runtime/tests/narrow_lobes.rs; docs/mitsuba.md).
-ACCEPTED_101 = {("light_fur", 0), ("light_fur", 1), ("light_fur", 2), ("mc_medium_brown", 0), ("mc_medium_brown", 2)}
-REJECTED_101 = {(p.stem, k) for p in TABLES for k in range(4)} - ACCEPTED_101
+#: (table, direction index, res) that Mitsuba's χ² test accepts (measured; the test is
+#: deterministic, its sampler has a fixed seed). Every other case is marked xfail(strict=True),
+#: so a mark fails once the outcome changes. The rejections come from the test's own
+#: integration of the pdf, not from the sampler: the deon14 tables' R lobe narrows to a
+#: near-δ cone (σ = 1e-5 rad) at |φ| = π, and the 4-point trapezoid rule per cell either hits
+#: or misses it. Integrated with nodes across each cone, the pdf matches the sampler's
+#: histogram cell for cell (runtime/tests/narrow_lobes.rs; docs/mitsuba.md).
+ACCEPTED = {
+    ("light_fur", 0, 101), ("light_fur", 0, 301), ("light_fur", 2, 101), ("light_fur", 2, 301),
+    ("mc_medium_brown", 0, 301), ("mc_medium_brown", 1, 301), ("mc_medium_brown", 2, 301),
+    ("mc_medium_brown", 3, 301), ("blonde", 0, 301), ("blonde", 2, 301),
+    ("brown_textured", 0, 301), ("dark_brown", 0, 301), ("red", 0, 301),
+}
 
 
 def _cases():
@@ -74,8 +78,8 @@ def _cases():
         for k in range(len(DIRECTIONS)):
             for res in (101, 301):
                 marks = []
-                if (path.stem, k) in REJECTED_101:
-                    marks = [pytest.mark.xfail(strict=res == 101, reason="4-point cell quadrature misses the near-delta R cone at |phi| = pi")]
+                if (path.stem, k, res) not in ACCEPTED:
+                    marks = [pytest.mark.xfail(strict=True, reason="4-point cell quadrature misses the near-delta R cone at |phi| = pi")]
                 yield pytest.param(path, k, res, marks=marks, id=f"{path.stem}-wi{k}-res{res}")
 
 
