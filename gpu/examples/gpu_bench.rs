@@ -3,16 +3,17 @@
 //! `cargo run --release -p fiberlut-wgpu --example gpu_bench [-- POINTS REPS]`
 //!
 //! For each table: POINTS (default 10^6) random (θi, θo, φ[, params]) evaluated by the
-//! shader's `flut_eval_total` entry point (one dispatch, submit to completion, median of REPS
-//! dispatches after one warm-up) and by `fiberlut::Material::eval` on one CPU thread (median
-//! of REPS passes). On lavapipe the "GPU" is the CPU itself, emulated by LLVM-compiled
+//! shader's `flut_eval_total` entry point and the same number of (θi, u) sampled by
+//! `flut_sample_all` (one dispatch, submit to completion, median of REPS dispatches after one
+//! warm-up), and by `fiberlut::Material::{eval, sample}` on one CPU thread (median of REPS
+//! passes). On lavapipe the "GPU" is the CPU itself, emulated by LLVM-compiled
 //! shaders on every core the driver uses (LP_NUM_THREADS, by default all of them).
 
 use std::time::Instant;
 
 use fiberlut::format::AxisRole;
 use fiberlut::{AlignedBytes, Lod, Lut, Query};
-use fiberlut_wgpu::{Evaluator, Gpu, GpuMaterial, GpuPoint};
+use fiberlut_wgpu::{Entry, Evaluator, Gpu, GpuMaterial, GpuPoint};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -74,39 +75,63 @@ fn main() {
             .collect();
         let gm =
             GpuMaterial::upload(&gpu.device, &gpu.queue, &ev.material_layout, m).expect("upload");
-        let batch = ev.batch(&gpu, &pts, Lod::FULL, false).expect("batch");
-        ev.dispatch(&gpu, &gm, &batch, false).expect("warm-up");
-        let gpu_ns = median(
-            (0..reps)
-                .map(|_| {
-                    let t = Instant::now();
-                    ev.dispatch(&gpu, &gm, &batch, false).expect("dispatch");
-                    t.elapsed().as_secs_f64() * 1e9 / n as f64
-                })
-                .collect(),
-        );
+        // The same θi, parameters and three uniform numbers for the sampler.
+        let spts: Vec<GpuPoint> = pts
+            .iter()
+            .map(|p| GpuPoint::sample(p.theta_i, [u(), u(), u()], p.params))
+            .collect();
+        let time_gpu = |pts: &[GpuPoint], entry: Entry| {
+            let batch = ev.batch(&gpu, pts, Lod::FULL, entry).expect("batch");
+            ev.dispatch(&gpu, &gm, &batch, false).expect("warm-up");
+            median(
+                (0..reps)
+                    .map(|_| {
+                        let t = Instant::now();
+                        ev.dispatch(&gpu, &gm, &batch, false).expect("dispatch");
+                        t.elapsed().as_secs_f64() * 1e9 / n as f64
+                    })
+                    .collect(),
+            )
+        };
+        let gpu_eval = time_gpu(&pts, Entry::EvalTotal);
+        let gpu_sample = time_gpu(&spts, Entry::Sample);
         let np = axes.len();
         let mut sink = 0.0f32;
-        let cpu_ns = median(
-            (0..reps)
-                .map(|_| {
-                    let t = Instant::now();
-                    for p in &pts {
-                        let q = Query {
-                            params: &p.params[..np],
-                            lod: Lod::FULL,
-                        };
-                        sink += m.eval(&q, p.theta_i, p.theta_o, p.phi).total.0[0];
-                    }
-                    t.elapsed().as_secs_f64() * 1e9 / n as f64
-                })
-                .collect(),
+        let mut time_cpu = |f: &mut dyn FnMut(&GpuPoint, &Query) -> f32, pts: &[GpuPoint]| {
+            median(
+                (0..reps)
+                    .map(|_| {
+                        let t = Instant::now();
+                        for p in pts {
+                            let q = Query {
+                                params: &p.params[..np],
+                                lod: Lod::FULL,
+                            };
+                            sink += f(p, &q);
+                        }
+                        t.elapsed().as_secs_f64() * 1e9 / n as f64
+                    })
+                    .collect(),
+            )
+        };
+        let cpu_eval = time_cpu(
+            &mut |p, q| m.eval(q, p.theta_i, p.theta_o, p.phi).total.0[0],
+            &pts,
         );
+        let cpu_sample = time_cpu(
+            &mut |p, q| {
+                m.sample(q, p.theta_i, [p.theta_o, p.phi, p.reserved])
+                    .map_or(0.0, |s| s.weight.0[0])
+            },
+            &spts,
+        );
+        let adapter = gpu.adapter.get_info().name;
         println!(
-            "{name}: shader on {} {gpu_ns:.1} ns/eval; CPU runtime (1 thread) {cpu_ns:.1} ns/eval; \
-             ratio {:.2} (checksum {sink:e})",
-            gpu.adapter.get_info().name,
-            gpu_ns / cpu_ns
+            "{name}: shader on {adapter}: {gpu_eval:.1} ns/eval, {gpu_sample:.1} ns/sample; \
+             CPU runtime (1 thread): {cpu_eval:.1} ns/eval, {cpu_sample:.1} ns/sample; \
+             GPU/CPU time ratio eval {:.2}, sample {:.2} (checksum {sink:e})",
+            gpu_eval / cpu_eval,
+            gpu_sample / cpu_sample
         );
     }
 }

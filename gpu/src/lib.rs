@@ -1,12 +1,13 @@
 //! # fiberlut-wgpu
 //!
 //! Upload a loaded `.flut` material to wgpu textures in the layout of
-//! [`fiberlut::lut::gpu_layout`] and evaluate it with `runtime/shaders/fiberlut.wgsl`
-//! ([`SHADER_SOURCE`]), the WGSL port of `fiberlut::Material::eval` (docs/engines.md).
+//! [`fiberlut::lut::gpu_layout`] and evaluate and sample it with
+//! `runtime/shaders/fiberlut.wgsl` ([`SHADER_SOURCE`]), the WGSL port of
+//! `fiberlut::Material::{eval, pdf, sample}` (docs/engines.md).
 //!
 //! * [`validate_shader`] parses and validates the shader with naga, with no device.
 //! * [`Gpu::new`] opens a Vulkan adapter (in CI, Mesa's lavapipe CPU device).
-//! * [`GpuMaterial::upload`] creates the material's uniform buffer, its three 2D-array
+//! * [`GpuMaterial::upload`] creates the material's uniform buffer, its five 2D-array
 //!   textures and the bind group of the shader's group 0.
 //! * [`Evaluator`] runs the shader's compute entry points over a batch of points (tests,
 //!   benchmarks).
@@ -37,7 +38,12 @@ pub fn library_source() -> &'static str {
 pub const ENTRY_EVAL_ALL: &str = "flut_eval_all";
 /// Entry point writing only the total and the pdf (1 × vec4 per point).
 pub const ENTRY_EVAL_TOTAL: &str = "flut_eval_total";
-/// Workgroup size of both entry points.
+/// Entry point sampling one direction per point (3 × vec4 per point).
+pub const ENTRY_SAMPLE_ALL: &str = "flut_sample_all";
+/// Entry point sampling world-space directions (3 × vec4 per point; tangent +z, ωi in the
+/// point's `params`, materials without parameter axes).
+pub const ENTRY_SAMPLE_WORLD_ALL: &str = "flut_sample_world_all";
+/// Workgroup size of the entry points.
 const WORKGROUP: u32 = 64;
 
 /// What went wrong on the GPU side.
@@ -62,6 +68,8 @@ pub enum GpuError {
         value: u64,
         limit: u64,
     },
+    #[error("this evaluator has no `{0}` pipeline (it was built from other shader modules)")]
+    NoEntryPoint(&'static str),
     #[error("reading results back failed: {0}")]
     Readback(String),
 }
@@ -150,6 +158,8 @@ pub fn material_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayou
             texture(1),
             texture(2),
             texture(3),
+            texture(4),
+            texture(5),
         ],
     })
 }
@@ -157,7 +167,8 @@ pub fn material_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayou
 /// A material's GPU resources: the group-0 bind group of `fiberlut.wgsl`.
 pub struct GpuMaterial {
     /// Texture formats of `table`/`sigma` follow the file's precision (16-bit float for f16
-    /// tables, which holds their values exactly; else 32-bit); `albedo` is always 32-bit.
+    /// tables, which holds their values exactly; else 32-bit); `albedo`, `cdf` and `xcdf`
+    /// are always 32-bit.
     pub table_format: wgpu::TextureFormat,
     pub width: u32,
     pub height: u32,
@@ -166,6 +177,8 @@ pub struct GpuMaterial {
     pub table: wgpu::Texture,
     pub sigma: wgpu::Texture,
     pub albedo: wgpu::Texture,
+    pub cdf: wgpu::Texture,
+    pub xcdf: wgpu::Texture,
     pub bind_group: wgpu::BindGroup,
 }
 
@@ -231,6 +244,11 @@ impl GpuMaterial {
             "albedo layers",
             t.albedo_layers,
             lim.max_texture_array_layers,
+        )?;
+        check(
+            "xcdf width (theta_o nodes)",
+            t.xcdf_width,
+            lim.max_texture_dimension_2d,
         )?;
         let half = t.precision == Dtype::F16;
         let (table_format, sigma_format) = if half {
@@ -304,6 +322,25 @@ impl GpuMaterial {
             &texel_bytes(t.albedo.iter().flatten().copied(), false),
             16,
         );
+        let cdf = make(
+            "fiberlut cdf",
+            wgpu::TextureFormat::R32Float,
+            (t.width, t.height, t.layers),
+            &texel_bytes(t.cdf.iter().copied(), false),
+            4,
+        );
+        let xcdf_dims = if t.xcdf.len() == 1 {
+            (1, 1, 1)
+        } else {
+            (t.xcdf_width, 1, t.layers)
+        };
+        let xcdf = make(
+            "fiberlut xcdf",
+            wgpu::TextureFormat::R32Float,
+            xcdf_dims,
+            &texel_bytes(t.xcdf.iter().copied(), false),
+            4,
+        );
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fiberlut material"),
             contents: bytemuck::cast_slice(&t.uniform),
@@ -317,6 +354,7 @@ impl GpuMaterial {
             })
         };
         let (tv, sv, av) = (view(&table), view(&sigma), view(&albedo));
+        let (cv, xv) = (view(&cdf), view(&xcdf));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fiberlut material"),
             layout,
@@ -337,6 +375,14 @@ impl GpuMaterial {
                     binding: 3,
                     resource: wgpu::BindingResource::TextureView(&av),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&cv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&xv),
+                },
             ],
         });
         Ok(GpuMaterial {
@@ -348,12 +394,15 @@ impl GpuMaterial {
             table,
             sigma,
             albedo,
+            cdf,
+            xcdf,
             bind_group,
         })
     }
 }
 
-/// One query point of the harness (the shader's `FlutPoint`).
+/// One query point of the harness (the shader's `FlutPoint`). The sampling entry point reads
+/// its three uniform numbers from `theta_o`, `phi` and `reserved` ([`GpuPoint::sample`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuPoint {
@@ -363,6 +412,56 @@ pub struct GpuPoint {
     pub reserved: f32,
     /// Parameter-axis values (pass an axis' lower end for a missing one).
     pub params: [f32; 4],
+}
+
+impl GpuPoint {
+    /// A point for [`Evaluator::sample`]: θi, the uniform numbers u and the parameters.
+    pub fn sample(theta_i: f32, u: [f32; 3], params: [f32; 4]) -> GpuPoint {
+        GpuPoint {
+            theta_i,
+            theta_o: u[0],
+            phi: u[1],
+            reserved: u[2],
+            params,
+        }
+    }
+}
+
+/// The shader's sample for one point (`FlutSample`), laid out like `fiberlut::Sample`:
+/// `None` where the CPU's `Material::sample` returns `None`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GpuSample {
+    pub theta_o: f32,
+    pub phi: f32,
+    /// The sampled lobe, `None` for the isotropic residual of dropped LOD lobes.
+    pub lobe: Option<fiberlut::Lobe>,
+    pub pdf: f32,
+    pub value: Rgb,
+    pub weight: Rgb,
+}
+
+/// Which harness entry point a [`PointBatch`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Entry {
+    /// [`ENTRY_EVAL_ALL`]: every lobe, the residual, the total and the pdf.
+    EvalAll,
+    /// [`ENTRY_EVAL_TOTAL`]: the total and the pdf.
+    EvalTotal,
+    /// [`ENTRY_SAMPLE_ALL`]: one sample per point.
+    Sample,
+    /// [`ENTRY_SAMPLE_WORLD_ALL`]: one world-space sample per point.
+    SampleWorld,
+}
+
+impl Entry {
+    /// Result vec4s per point.
+    fn vec4s(self) -> usize {
+        match self {
+            Entry::EvalAll => 6,
+            Entry::EvalTotal => 1,
+            Entry::Sample | Entry::SampleWorld => 3,
+        }
+    }
 }
 
 /// The shader's result for one point, laid out like `fiberlut::Eval` plus the pdf.
@@ -380,6 +479,9 @@ pub struct Evaluator {
     harness_layout: wgpu::BindGroupLayout,
     all: wgpu::ComputePipeline,
     total: wgpu::ComputePipeline,
+    sample: wgpu::ComputePipeline,
+    /// Only from [`Evaluator::new`]'s WGSL module (the GLSL files hold the other three).
+    sample_world: Option<wgpu::ComputePipeline>,
 }
 
 /// The harness uniform (`FlutHarness`).
@@ -401,7 +503,7 @@ pub struct PointBatch {
     results: wgpu::Buffer,
     readback: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    entry_all: bool,
+    entry: Entry,
 }
 
 impl Evaluator {
@@ -411,19 +513,43 @@ impl Evaluator {
             label: Some("fiberlut.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
         });
-        Self::from_modules(
+        let mut ev = Self::from_modules(
             device,
             (&module, ENTRY_EVAL_ALL),
             (&module, ENTRY_EVAL_TOTAL),
-        )
+            (&module, ENTRY_SAMPLE_ALL),
+        );
+        ev.sample_world = Some(ev.pipeline(device, (&module, ENTRY_SAMPLE_WORLD_ALL)));
+        ev
     }
 
-    /// The harness pipelines from other modules holding the two entry points (module, entry
+    fn pipeline(
+        &self,
+        device: &wgpu::Device,
+        (module, entry): (&wgpu::ShaderModule, &str),
+    ) -> wgpu::ComputePipeline {
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("fiberlut"),
+            bind_group_layouts: &[Some(&self.material_layout), Some(&self.harness_layout)],
+            immediate_size: 0,
+        });
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&layout),
+            module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    }
+
+    /// The harness pipelines from other modules holding the three entry points (module, entry
     /// point name), e.g. SPIR-V compiled from the generated GLSL, whose entry point is `main`.
     pub fn from_modules(
         device: &wgpu::Device,
         all: (&wgpu::ShaderModule, &str),
         total: (&wgpu::ShaderModule, &str),
+        sample: (&wgpu::ShaderModule, &str),
     ) -> Evaluator {
         let material_layout = material_bind_group_layout(device);
         let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
@@ -471,19 +597,20 @@ impl Evaluator {
         Evaluator {
             all: pipeline(all),
             total: pipeline(total),
+            sample: pipeline(sample),
+            sample_world: None,
             material_layout,
             harness_layout,
         }
     }
 
-    /// Upload `points` for repeated dispatches of one entry point (`all`: every lobe, else
-    /// the total only) at `lod`.
+    /// Upload `points` for repeated dispatches of one entry point at `lod`.
     pub fn batch(
         &self,
         gpu: &Gpu,
         points: &[GpuPoint],
         lod: Lod,
-        all: bool,
+        entry: Entry,
     ) -> Result<PointBatch, GpuError> {
         let dev = &gpu.device;
         let lim = dev.limits();
@@ -493,7 +620,7 @@ impl Evaluator {
             u32::try_from(groups).unwrap_or(u32::MAX),
             lim.max_compute_workgroups_per_dimension,
         )?;
-        let per_point = if all { 6 * 16 } else { 16 };
+        let per_point = 16 * entry.vec4s();
         let out_bytes = (points.len().max(1) * per_point) as u64;
         let in_bytes = std::mem::size_of_val(points) as u64;
         for (what, v) in [
@@ -562,7 +689,7 @@ impl Evaluator {
             results,
             readback,
             bind_group,
-            entry_all: all,
+            entry,
         })
     }
 
@@ -574,17 +701,33 @@ impl Evaluator {
         batch: &PointBatch,
         copy_back: bool,
     ) -> Result<(), GpuError> {
+        self.dispatch_group(gpu, &mat.bind_group, batch, copy_back)
+    }
+
+    /// [`Evaluator::dispatch`] with any group-0 bind group of [`material_bind_group_layout`]'s
+    /// shape (e.g. one an engine built from the DDS or KTX2 files).
+    pub fn dispatch_group(
+        &self,
+        gpu: &Gpu,
+        material: &wgpu::BindGroup,
+        batch: &PointBatch,
+        copy_back: bool,
+    ) -> Result<(), GpuError> {
         let mut enc = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_pipeline(if batch.entry_all {
-                &self.all
-            } else {
-                &self.total
+            pass.set_pipeline(match batch.entry {
+                Entry::EvalAll => &self.all,
+                Entry::EvalTotal => &self.total,
+                Entry::Sample => &self.sample,
+                Entry::SampleWorld => match &self.sample_world {
+                    Some(p) => p,
+                    None => return Err(GpuError::NoEntryPoint(ENTRY_SAMPLE_WORLD_ALL)),
+                },
             });
-            pass.set_bind_group(0, &mat.bind_group, &[]);
+            pass.set_bind_group(0, material, &[]);
             pass.set_bind_group(1, &batch.bind_group, &[]);
             pass.dispatch_workgroups(batch.count.div_ceil(WORKGROUP), 1, 1);
         }
@@ -628,7 +771,7 @@ impl Evaluator {
         points: &[GpuPoint],
         lod: Lod,
     ) -> Result<Vec<GpuEval>, GpuError> {
-        let batch = self.batch(gpu, points, lod, true)?;
+        let batch = self.batch(gpu, points, lod, Entry::EvalAll)?;
         self.dispatch(gpu, mat, &batch, true)?;
         let v = self.read(gpu, &batch)?;
         let rgb = |o: usize| Rgb([v[o], v[o + 1], v[o + 2]]);
@@ -641,6 +784,51 @@ impl Evaluator {
                     total: rgb(o + 20),
                     pdf: v[o + 23],
                 }
+            })
+            .collect())
+    }
+
+    /// Sample one direction per point at `lod` on the GPU (points made by
+    /// [`GpuPoint::sample`]).
+    pub fn sample(
+        &self,
+        gpu: &Gpu,
+        mat: &GpuMaterial,
+        points: &[GpuPoint],
+        lod: Lod,
+    ) -> Result<Vec<Option<GpuSample>>, GpuError> {
+        self.sample_group(gpu, &mat.bind_group, points, lod)
+    }
+
+    /// [`Evaluator::sample`] with any group-0 bind group (see [`Evaluator::dispatch_group`]).
+    pub fn sample_group(
+        &self,
+        gpu: &Gpu,
+        material: &wgpu::BindGroup,
+        points: &[GpuPoint],
+        lod: Lod,
+    ) -> Result<Vec<Option<GpuSample>>, GpuError> {
+        let batch = self.batch(gpu, points, lod, Entry::Sample)?;
+        self.dispatch_group(gpu, material, &batch, true)?;
+        let v = self.read(gpu, &batch)?;
+        Ok((0..points.len())
+            .map(|i| {
+                let o = 12 * i;
+                if v[o + 7] == 0.0 {
+                    return None;
+                }
+                let lobe = match v[o + 3] as u32 {
+                    l @ 0..=3 => Some(fiberlut::Lobe::ALL[l as usize]),
+                    _ => None,
+                };
+                Some(GpuSample {
+                    theta_o: v[o],
+                    phi: v[o + 1],
+                    lobe,
+                    pdf: v[o + 2],
+                    value: Rgb([v[o + 4], v[o + 5], v[o + 6]]),
+                    weight: Rgb([v[o + 8], v[o + 9], v[o + 10]]),
+                })
             })
             .collect())
     }

@@ -24,9 +24,10 @@ use crate::{GpuError, SHADER_SOURCE};
 pub const NAGA_VERSION: &str = "30.0.2";
 
 /// The GLSL files: (file name, entry point).
-pub const GLSL_ENTRY_POINTS: [(&str, &str); 2] = [
+pub const GLSL_ENTRY_POINTS: [(&str, &str); 3] = [
     ("fiberlut.eval_all.comp.glsl", crate::ENTRY_EVAL_ALL),
     ("fiberlut.eval_total.comp.glsl", crate::ENTRY_EVAL_TOTAL),
+    ("fiberlut.sample_all.comp.glsl", crate::ENTRY_SAMPLE_ALL),
 ];
 /// The HLSL file (all entry points).
 pub const HLSL_FILE: &str = "fiberlut.hlsl";

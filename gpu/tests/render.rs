@@ -9,16 +9,19 @@
 //! each pixel centre and evaluates `Material::eval_world`. Over the lit pixels (CPU radiance
 //! above 1e-3 of the image's peak, away from triangle edges), the mean relative difference of
 //! the radiance summed over R, G, B must stay below 1%.
+//!
+//! `sampling_from_texture_files_matches_cpu`: the same files bound to the compute harness's
+//! `flut_sample_all` sample as the CPU does (the tolerances of gpu/tests/gpu.rs).
 
 mod common;
 
 use std::path::Path;
 
-use common::{gpu_or_skip, shipped, SHIPPED};
+use common::{assert_sampling, compare_samples, gpu_or_skip, sample_points, shipped, SHIPPED};
 use fiberlut::format::AxisRole;
 use fiberlut::{Lod, Lut, Material, Query};
 use fiberlut_bake::io::texture::{sidecar_name, write_table_textures, Container};
-use fiberlut_wgpu::{library_source, material_bind_group_layout, Gpu};
+use fiberlut_wgpu::{library_source, material_bind_group_layout, Evaluator, Gpu};
 use wgpu::util::DeviceExt;
 
 const CARD_SHADER: &str = include_str!("../shaders/hair_card.wgsl");
@@ -88,6 +91,7 @@ fn load_dds(bytes: &[u8]) -> Loaded {
         DxgiFormat::R16G16B16A16_Float => wgpu::TextureFormat::Rgba16Float,
         DxgiFormat::R16_Float => wgpu::TextureFormat::R16Float,
         DxgiFormat::R32G32B32A32_Float => wgpu::TextureFormat::Rgba32Float,
+        DxgiFormat::R32_Float => wgpu::TextureFormat::R32Float,
         f => panic!("unexpected DXGI format {f:?}"),
     };
     (
@@ -107,6 +111,7 @@ fn load_ktx2(bytes: &[u8]) -> Loaded {
         Format::R16G16B16A16_SFLOAT => wgpu::TextureFormat::Rgba16Float,
         Format::R16_SFLOAT => wgpu::TextureFormat::R16Float,
         Format::R32G32B32A32_SFLOAT => wgpu::TextureFormat::Rgba32Float,
+        Format::R32_SFLOAT => wgpu::TextureFormat::R32Float,
         f => panic!("unexpected VkFormat {f:?}"),
     };
     let data = r.levels().next().unwrap().data.to_vec();
@@ -518,4 +523,32 @@ fn hair_card_from_texture_files_matches_cpu() {
             "{label}: mean relative difference {mean:.3e}"
         );
     }
+}
+
+#[test]
+fn sampling_from_texture_files_matches_cpu() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    let ev = Evaluator::new(&gpu.device);
+    let dir = std::env::temp_dir().join(format!("fiberlut-sample-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut runs = Vec::new();
+    for (t, name) in SHIPPED.iter().enumerate() {
+        let flut = shipped(name);
+        let lut = Lut::from_bytes(flut.as_bytes()).unwrap();
+        let m = &lut.materials()[0];
+        let mut pts = sample_points(m, 900 + t as u64);
+        pts.truncate(10_000);
+        for c in [Container::Dds, Container::Ktx2] {
+            write_table_textures(&dir, name, flut.as_bytes(), c).unwrap();
+            let (bg, _textures) = material_from_files(&gpu, &ev.material_layout, &dir, name, c);
+            let got = ev.sample_group(&gpu, &bg, &pts, Lod::FULL).unwrap();
+            let label = format!("{name} via {c:?}");
+            runs.push((
+                label.clone(),
+                compare_samples(&label, m, Lod::FULL, &pts, &got),
+            ));
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_sampling(&runs);
 }

@@ -6,7 +6,8 @@
 //!   spirv-val accepts the result.
 //! * `glsl_on_lavapipe_matches_cpu`: the SPIR-V glslang compiled from the GLSL runs on the
 //!   Vulkan adapter unchanged (a wgpu passthrough module) and agrees with the CPU runtime on
-//!   every shipped table and both LODs, as the WGSL does (gpu/tests/gpu.rs).
+//!   every shipped table and both LODs, in evaluation and in sampling, as the WGSL does
+//!   (gpu/tests/gpu.rs).
 //!
 //! Without glslangValidator and spirv-val (Debian: glslang-tools, spirv-tools) the last two
 //! skip with a message, and fail when `FIBERLUT_REQUIRE_GLSLANG` or `CI` is set.
@@ -18,13 +19,13 @@ use std::process::Command;
 
 use common::*;
 use fiberlut_wgpu::translate::{self, GLSL_ENTRY_POINTS, HLSL_FILE};
-use fiberlut_wgpu::{Evaluator, ENTRY_EVAL_ALL, ENTRY_EVAL_TOTAL};
+use fiberlut_wgpu::{Evaluator, ENTRY_EVAL_ALL, ENTRY_EVAL_TOTAL, ENTRY_SAMPLE_ALL};
 
 #[test]
 fn committed_shaders_are_current() {
     let dir = translate::shaders_dir();
     let files = translate::generate().unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(files.len(), 4);
+    assert_eq!(files.len(), 2 + GLSL_ENTRY_POINTS.len());
     for (name, text) in files {
         let path = dir.join(&name);
         let committed =
@@ -118,7 +119,7 @@ fn glslang_and_spirv_val_accept_glsl_and_hlsl() {
             words.len()
         );
     }
-    for entry in [ENTRY_EVAL_ALL, ENTRY_EVAL_TOTAL] {
+    for entry in [ENTRY_EVAL_ALL, ENTRY_EVAL_TOTAL, ENTRY_SAMPLE_ALL] {
         let words = compile(
             &dir.join(HLSL_FILE),
             Some(entry),
@@ -166,16 +167,22 @@ fn glsl_on_lavapipe_matches_cpu() {
     let Some(gpu) = gpu_or_skip() else { return };
     let dir = translate::shaders_dir();
     let tmp = scratch("glsl-run");
-    let (all_file, _) = GLSL_ENTRY_POINTS[0];
-    let (total_file, _) = GLSL_ENTRY_POINTS[1];
-    let all = compile(&dir.join(all_file), None, &tmp.join("all.spv"));
-    let total = compile(&dir.join(total_file), None, &tmp.join("total.spv"));
-    let (ma, mt) = (
-        spirv_module(&gpu, &all, "main"),
-        spirv_module(&gpu, &total, "main"),
+    let modules: Vec<wgpu::ShaderModule> = GLSL_ENTRY_POINTS
+        .iter()
+        .map(|(file, entry)| {
+            let words = compile(&dir.join(file), None, &tmp.join(format!("{entry}.spv")));
+            spirv_module(&gpu, &words, "main")
+        })
+        .collect();
+    let ev = Evaluator::from_modules(
+        &gpu.device,
+        (&modules[0], "main"),
+        (&modules[1], "main"),
+        (&modules[2], "main"),
     );
-    let ev = Evaluator::from_modules(&gpu.device, (&ma, "main"), (&mt, "main"));
     let runs = check_shipped(&gpu, &ev, "GLSL");
+    let samples = check_sampling_shipped(&gpu, &ev, "GLSL");
     std::fs::remove_dir_all(&tmp).unwrap();
     assert_all(&runs);
+    assert_sampling(&samples);
 }

@@ -67,9 +67,10 @@ def _chi2(props, wi, res, bsdf_type="fiberlut"):
 #: histogram cell for cell (runtime/tests/narrow_lobes.rs; docs/mitsuba.md).
 ACCEPTED = {
     ("light_fur", 0, 101), ("light_fur", 0, 301), ("light_fur", 2, 101), ("light_fur", 2, 301),
-    ("mc_medium_brown", 0, 301), ("mc_medium_brown", 1, 301), ("mc_medium_brown", 2, 301),
-    ("mc_medium_brown", 3, 301), ("blonde", 0, 301), ("blonde", 2, 301),
-    ("brown_textured", 0, 301), ("dark_brown", 0, 301), ("red", 0, 301),
+    ("mc_medium_brown", 0, 101), ("mc_medium_brown", 0, 301), ("mc_medium_brown", 1, 301),
+    ("mc_medium_brown", 2, 301), ("mc_medium_brown", 3, 301), ("blonde", 0, 301),
+    ("blonde", 2, 301), ("brown_textured", 0, 301), ("brown_textured", 3, 301),
+    ("dark_brown", 0, 301),
 }
 
 

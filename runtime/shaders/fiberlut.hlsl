@@ -7,8 +7,8 @@ struct FlutAxis {
     float hi;
     uint nodes;
     uint warp;
+    float step_;
     uint reserved0_;
-    uint reserved1_;
 };
 
 struct FlutMaterial {
@@ -23,7 +23,7 @@ struct FlutMaterial {
     uint mirror;
     uint param_nodes;
     uint table_grey;
-    uint reserved1_;
+    uint grey;
     uint reserved2_;
     uint4 reserved3_;
 };
@@ -63,6 +63,41 @@ struct FlutRecord {
     int _end_pad_2;
 };
 
+struct FlutSample {
+    float theta_o;
+    float phi;
+    uint lobe;
+    bool valid;
+    float pdf;
+    int _pad5_0;
+    int _pad5_1;
+    int _pad5_2;
+    float3 value;
+    int _pad6_0;
+    float3 weight;
+    int _end_pad_0;
+};
+
+struct FlutDist {
+    uint kind;
+    uint layer;
+    uint row;
+    float t;
+    uint n;
+    float h;
+};
+
+struct FlutMixture {
+    float w[65];
+    uint id[65];
+};
+
+struct FlutWorldSample {
+    float3 wo;
+    int _pad1_0;
+    FlutSample sample_;
+};
+
 struct FlutPoint {
     float theta_i;
     float theta_o;
@@ -83,11 +118,15 @@ static const float FLUT_HALF_PI = 1.5707964;
 static const float FLUT_INV_4PI = 0.07957747;
 static const float FLUT_V_MIN = 1e-10;
 static const float FLUT_V_MAX = 1000000000000.0;
+static const float FLUT_U_LO = 5.9604645e-8;
+static const float FLUT_U_HI = 0.99999994;
 
 cbuffer flut_material : register(b0) { FlutMaterial flut_material; }
 Texture2DArray<float4> flut_table : register(t1);
 Texture2DArray<float4> flut_sigma : register(t2);
 Texture2DArray<float4> flut_albedo : register(t3);
+Texture2DArray<float4> flut_cdf : register(t4);
+Texture2DArray<float4> flut_xcdf : register(t5);
 cbuffer flut_harness : register(b0, space1) { FlutHarness flut_harness; }
 ByteAddressBuffer flut_points : register(t1, space1);
 RWByteAddressBuffer flut_results : register(u2, space1);
@@ -114,65 +153,124 @@ float flut_clamp(float x_2, float lo, float hi)
 float flut_sin(float x_3)
 {
     float x2_ = (x_3 * x_3);
-    return (x_3 * (1.0 + (x2_ * (-0.16666667 + (x2_ * (0.008333334 + (x2_ * (-0.0001984127 + (x2_ * (2.7557319e-6 + (x2_ * (-2.5052108e-8 + (x2_ * 1.6059044e-10)))))))))))));
+    return (x_3 * (1.0 + (x2_ * (-0.16666667 + (x2_ * (0.008333334 + (x2_ * (-0.0001984127 + (x2_ * (2.7557319e-6 + (x2_ * -2.5052108e-8)))))))))));
 }
 
-float flut_cos(float theta)
+float flut_cos(float x_4)
 {
-    const float _e4 = flut_sin((FLUT_HALF_PI - abs(theta)));
-    return _e4;
+    float x2_1 = (x_4 * x_4);
+    return (1.0 + (x2_1 * (-0.5 + (x2_1 * (0.041666668 + (x2_1 * (-0.0013888889 + (x2_1 * (2.4801588e-5 + (x2_1 * (-2.755732e-7 + (x2_1 * 2.0876756e-9))))))))))));
 }
 
-float flut_expm1_(float x_4)
+int naga_f2i32(float value) {
+    return int(clamp(value, -2147483600.0, 2147483500.0));
+}
+
+float flut_exp(float x_in)
 {
-    if ((abs(x_4) < 0.1)) {
-        return (x_4 * (1.0 + (x_4 * (0.5 + (x_4 * (0.16666667 + (x_4 * (0.041666668 + (x_4 * (0.008333334 + (x_4 * (0.0013888889 + (x_4 * 0.0001984127)))))))))))));
+    float x_5 = (float)0;
+
+    bool in_range = (x_in > -87.3);
+    x_5 = min(x_in, 88.0);
+    if (!(in_range)) {
+        x_5 = 0.0;
     }
-    return (exp(x_4) - 1.0);
+    float _e11 = x_5;
+    float nf = round((_e11 * 1.442695));
+    float _e14 = x_5;
+    float r_1 = ((_e14 - (nf * 0.69314575)) - (nf * 1.4286068e-6));
+    float p = (1.0 + (r_1 * (1.0 + (r_1 * (0.5 + (r_1 * (0.16666667 + (r_1 * (0.041666668 + (r_1 * (0.008333334 + (r_1 * (0.0013888889 + (r_1 * 0.0001984127))))))))))))));
+    float scale = asfloat((uint(asint(asuint(naga_f2i32(nf)) + asuint(int(127)))) << 23u));
+    if (in_range) {
+        return (p * scale);
+    }
+    return 0.0;
 }
 
-float flut_wrap_angle(float x_5)
+float flut_one_minus_exp_neg(float x_6)
 {
-    float y = ((x_5 + FLUT_PI) - (6.2831855 * floor(((x_5 + FLUT_PI) / 6.2831855))));
-    float w = (y - FLUT_PI);
-    return ((w <= -3.1415927) ? (w + 6.2831855) : w);
+    if ((x_6 < 0.35)) {
+        return (x_6 * (1.0 - (x_6 * (0.5 - (x_6 * (0.16666667 - (x_6 * (0.041666668 - (x_6 * (0.008333334 - (x_6 * (0.0013888889 - (x_6 * (0.0001984127 - (x_6 * 2.4801588e-5)))))))))))))));
+    }
+    const float _e27 = flut_exp(-(x_6));
+    return (1.0 - _e27);
 }
 
-float flut_i0_minus_one_small(float x_6)
+float flut_asin_small(float x_7)
 {
-    float t = (x_6 / 3.75);
-    float t2_ = (t * t);
+    float z = (x_7 * x_7);
+    return (x_7 * (1.0 + (z * (0.16666667 + (z * (0.075 + (z * (0.04464286 + (z * (0.030381944 + (z * (0.022372158 + (z * (0.017352764 + (z * (0.013964844 + (z * (0.011551801 + (z * (0.009761609 + (z * 0.008390335)))))))))))))))))))));
+}
+
+float flut_asin(float x_in_1)
+{
+    const float _e3 = flut_clamp(x_in_1, -1.0, 1.0);
+    float a_3 = abs(_e3);
+    if ((a_3 <= 0.5)) {
+        const float _e7 = flut_asin_small(_e3);
+        return _e7;
+    }
+    const float _e14 = flut_asin_small(sqrt((0.5 * (1.0 - a_3))));
+    float r_2 = (FLUT_HALF_PI - (2.0 * _e14));
+    return ((_e3 < 0.0) ? -(r_2) : r_2);
+}
+
+float flut_wrap_angle(float x_8)
+{
+    bool local = (bool)0;
+
+    if ((x_8 > -3.1415927)) {
+        local = (x_8 <= FLUT_PI);
+    } else {
+        local = false;
+    }
+    bool _e8 = local;
+    if (_e8) {
+        return x_8;
+    }
+    float y = ((x_8 + FLUT_PI) - (6.2831855 * floor(((x_8 + FLUT_PI) / 6.2831855))));
+    float w_1 = (y - FLUT_PI);
+    return ((w_1 <= -3.1415927) ? (w_1 + 6.2831855) : w_1);
+}
+
+float flut_i0_minus_one_small(float x_9)
+{
+    float t_2 = (x_9 / 3.75);
+    float t2_ = (t_2 * t_2);
     return (t2_ * (3.5156229 + (t2_ * (3.0899425 + (t2_ * (1.2067492 + (t2_ * (0.2659732 + (t2_ * (0.0360768 + (t2_ * 0.0045813)))))))))));
 }
 
-float flut_sqrt_x_i0e_large(float x_7)
+float flut_sqrt_x_i0e_large(float x_10)
 {
-    float t_1 = (3.75 / x_7);
-    return (0.3989423 + (t_1 * (0.01328592 + (t_1 * (0.00225319 + (t_1 * (-0.00157565 + (t_1 * (0.00916281 + (t_1 * (-0.02057706 + (t_1 * (0.02635537 + (t_1 * (-0.01647633 + (t_1 * 0.00392377))))))))))))))));
+    float t_3 = (3.75 / x_10);
+    return (0.3989423 + (t_3 * (0.01328592 + (t_3 * (0.00225319 + (t_3 * (-0.00157565 + (t_3 * (0.00916281 + (t_3 * (-0.02057706 + (t_3 * (0.02635537 + (t_3 * (-0.01647633 + (t_3 * 0.00392377))))))))))))))));
 }
 
 float flut_mc(float theta_o, float cos_o, float theta_c, float v)
 {
     float norm = (float)0;
 
-    float k_5 = (1.0 / clamp(v, FLUT_V_MIN, FLUT_V_MAX));
+    const float _e6 = flut_clamp(v, FLUT_V_MIN, FLUT_V_MAX);
+    float k_9 = (1.0 / _e6);
     const float _e12 = flut_sin(((theta_o - theta_c) * 0.5));
     const float _e13 = flut_cos(theta_c);
-    float a_1 = ((k_5 * max(_e13, 0.0)) * cos_o);
-    norm = k_5;
-    if ((k_5 <= 9.0)) {
-        const float _e23 = flut_expm1_((-2.0 * k_5));
-        norm = (k_5 / -(_e23));
+    float a_4 = ((k_9 * max(_e13, 0.0)) * cos_o);
+    norm = k_9;
+    if ((k_9 <= 9.0)) {
+        const float _e23 = flut_one_minus_exp_neg((2.0 * k_9));
+        norm = (k_9 / _e23);
     }
-    float e = (((-2.0 * k_5) * _e12) * _e12);
-    if ((a_1 <= 3.75)) {
-        float _e32 = norm;
-        const float _e36 = flut_i0_minus_one_small(a_1);
-        return ((_e32 * exp((e - a_1))) * (1.0 + _e36));
+    float e = (((-2.0 * k_9) * _e12) * _e12);
+    if ((a_4 <= 3.75)) {
+        float _e31 = norm;
+        const float _e33 = flut_exp((e - a_4));
+        const float _e35 = flut_i0_minus_one_small(a_4);
+        return ((_e31 * _e33) * (1.0 + _e35));
     }
-    float _e40 = norm;
-    const float _e43 = flut_sqrt_x_i0e_large(a_1);
-    return (((_e40 * exp(e)) * _e43) / sqrt(a_1));
+    float _e39 = norm;
+    const float _e40 = flut_exp(e);
+    const float _e42 = flut_sqrt_x_i0e_large(a_4);
+    return (((_e39 * _e40) * _e42) / sqrt(a_4));
 }
 
 FlutCell ConstructFlutCell(uint arg0, float arg1) {
@@ -186,29 +284,29 @@ uint naga_f2u32(float value) {
     return uint(clamp(value, 0.0, 4294967000.0));
 }
 
-FlutCell flut_locate_x(FlutAxis g, float x_8)
+FlutCell flut_locate_x(FlutAxis g, float x_11)
 {
     if ((g.nodes < 2u)) {
         const FlutCell flutcell = ConstructFlutCell(0u, 0.0);
         return flutcell;
     }
-    float s_1 = clamp(((x_8 - g.x0_) * g.scale), 0.0, float((g.nodes - 1u)));
-    uint i = min(naga_f2u32(s_1), (g.nodes - 2u));
-    const FlutCell flutcell_1 = ConstructFlutCell(i, clamp((s_1 - float(i)), 0.0, 1.0));
+    float s_4 = clamp(((x_11 - g.x0_) * g.scale), 0.0, float((g.nodes - 1u)));
+    uint i_4 = min(naga_f2u32(s_4), (g.nodes - 2u));
+    const FlutCell flutcell_1 = ConstructFlutCell(i_4, clamp((s_4 - float(i_4)), 0.0, 1.0));
     return flutcell_1;
 }
 
 FlutCell flut_locate(FlutAxis g_1, float v_1)
 {
-    float x_9 = (float)0;
+    float x_12 = (float)0;
 
     const float _e4 = flut_clamp(v_1, g_1.lo, g_1.hi);
-    x_9 = _e4;
+    x_12 = _e4;
     if ((g_1.warp == 1u)) {
         const float _e9 = flut_sin(_e4);
-        x_9 = _e9;
+        x_12 = _e9;
     }
-    float _e10 = x_9;
+    float _e10 = x_12;
     const FlutCell _e11 = flut_locate_x(g_1, _e10);
     const FlutCell flutcell_2 = _e11;
     return flutcell_2;
@@ -271,15 +369,15 @@ FlutCorners flut_corners(float3 params, float theta_i)
                     uint _e41 = c.param[min(uint(_e39), 15u)];
                     uint base = ((_e41 * g_2.nodes) + _e31.i);
                     uint _e47 = k;
-                    float w_1 = c.w[min(uint(_e47), 15u)];
+                    float w_2 = c.w[min(uint(_e47), 15u)];
                     uint _e51 = k;
                     c.param[min(uint(_e51), 15u)] = base;
                     uint _e54 = k;
-                    c.w[min(uint(_e54), 15u)] = (w_1 * (1.0 - _e31.t));
+                    c.w[min(uint(_e54), 15u)] = (w_2 * (1.0 - _e31.t));
                     uint _e61 = k;
                     c.param[min(uint((m + _e61)), 15u)] = (base + 1u);
                     uint _e67 = k;
-                    c.w[min(uint((m + _e67)), 15u)] = (w_1 * _e31.t);
+                    c.w[min(uint((m + _e67)), 15u)] = (w_2 * _e31.t);
                     uint _e73 = k;
                     c.theta_i[min(uint((m + _e73)), 15u)] = 0u;
                 }
@@ -307,11 +405,11 @@ FlutCorners flut_corners(float3 params, float theta_i)
         }
         {
             uint _e97 = k_1;
-            float w_2 = c.w[min(uint(_e97), 15u)];
+            float w_3 = c.w[min(uint(_e97), 15u)];
             uint _e101 = k_1;
             c.theta_i[min(uint(_e101), 15u)] = _e89.i;
             uint _e105 = k_1;
-            c.w[min(uint(_e105), 15u)] = (w_2 * (1.0 - _e89.t));
+            c.w[min(uint(_e105), 15u)] = (w_3 * (1.0 - _e89.t));
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param[min(uint(_e116), 15u)];
@@ -319,7 +417,7 @@ FlutCorners flut_corners(float3 params, float theta_i)
             uint _e120 = k_1;
             c.theta_i[min(uint((m_1 + _e120)), 15u)] = (_e89.i + 1u);
             uint _e127 = k_1;
-            c.w[min(uint((m_1 + _e127)), 15u)] = (w_2 * _e89.t);
+            c.w[min(uint((m_1 + _e127)), 15u)] = (w_3 * _e89.t);
         }
     }
     c.n = (2u * m_1);
@@ -359,8 +457,8 @@ FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float thet
         }
         {
             uint _e15 = k_2;
-            float w_3 = c_1.w[min(uint(_e15), 15u)];
-            if ((w_3 == 0.0)) {
+            float w_4 = c_1.w[min(uint(_e15), 15u)];
+            if ((w_4 == 0.0)) {
                 continue;
             }
             uint _e21 = flut_material.param_nodes;
@@ -368,8 +466,8 @@ FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float thet
             uint layer = ((slot * _e21) + c_1.param[min(uint(_e24), 15u)]);
             uint _e28 = k_2;
             uint y_1 = c_1.theta_i[min(uint(_e28), 15u)];
-            float w0_ = (w_3 * (1.0 - phi.t));
-            float w1_ = (w_3 * phi.t);
+            float w0_ = (w_4 * (1.0 - phi.t));
+            float w1_ = (w_4 * phi.t);
             float4 a0_ = flut_table.Load(int4(uint2(phi.i, y_1), layer, int(0)));
             float4 a1_ = flut_table.Load(int4(uint2((phi.i + 1u), y_1), layer, int(0)));
             float4 _e48 = acc;
@@ -389,15 +487,15 @@ FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float thet
     return flutrecord;
 }
 
-float3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_10, FlutCell phi_1)
+float3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_13, FlutCell phi_1)
 {
     float3 r = (0.0).xxx;
     uint k_3 = 0u;
 
-    float w00_ = ((1.0 - x_10.t) * (1.0 - phi_1.t));
-    float w01_ = ((1.0 - x_10.t) * phi_1.t);
-    float w10_ = (x_10.t * (1.0 - phi_1.t));
-    float w11_ = (x_10.t * phi_1.t);
+    float w00_ = ((1.0 - x_13.t) * (1.0 - phi_1.t));
+    float w01_ = ((1.0 - x_13.t) * phi_1.t);
+    float w10_ = (x_13.t * (1.0 - phi_1.t));
+    float w11_ = (x_13.t * phi_1.t);
     uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
     bool loop_init_4 = true;
     while(true) {
@@ -415,8 +513,8 @@ float3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_10, FlutCell ph
         }
         {
             uint _e33 = k_3;
-            float w_4 = c_2.w[min(uint(_e33), 15u)];
-            if ((w_4 == 0.0)) {
+            float w_5 = c_2.w[min(uint(_e33), 15u)];
+            if ((w_5 == 0.0)) {
                 continue;
             }
             uint _e39 = flut_material.param_nodes;
@@ -424,16 +522,16 @@ float3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_10, FlutCell ph
             uint _e48 = flut_material.theta_i.nodes;
             uint _e51 = k_3;
             uint layer_1 = ((((slot_1 * _e39) + c_2.param[min(uint(_e42), 15u)]) * _e48) + c_2.theta_i[min(uint(_e51), 15u)]);
-            float4 _e59 = flut_table.Load(int4(uint2(phi_1.i, x_10.i), layer_1, int(0)));
-            float3 a_2 = _e59.xyz;
-            float4 _e68 = flut_table.Load(int4(uint2((phi_1.i + 1u), x_10.i), layer_1, int(0)));
-            float3 b = _e68.xyz;
-            float4 _e77 = flut_table.Load(int4(uint2(phi_1.i, (x_10.i + 1u)), layer_1, int(0)));
-            float3 d = _e77.xyz;
-            float4 _e88 = flut_table.Load(int4(uint2((phi_1.i + 1u), (x_10.i + 1u)), layer_1, int(0)));
+            float4 _e59 = flut_table.Load(int4(uint2(phi_1.i, x_13.i), layer_1, int(0)));
+            float3 a_5 = _e59.xyz;
+            float4 _e68 = flut_table.Load(int4(uint2((phi_1.i + 1u), x_13.i), layer_1, int(0)));
+            float3 b_1 = _e68.xyz;
+            float4 _e77 = flut_table.Load(int4(uint2(phi_1.i, (x_13.i + 1u)), layer_1, int(0)));
+            float3 d_5 = _e77.xyz;
+            float4 _e88 = flut_table.Load(int4(uint2((phi_1.i + 1u), (x_13.i + 1u)), layer_1, int(0)));
             float3 e_1 = _e88.xyz;
             float3 _e90 = r;
-            r = (_e90 + (w_4 * ((((w00_ * a_2) + (w01_ * b)) + (w10_ * d)) + (w11_ * e_1))));
+            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_1))));
         }
     }
     uint _e105 = flut_material.table_grey;
@@ -452,12 +550,12 @@ float3 ZeroValuefloat3() {
 FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 params_1, FlutLod lod)
 {
     FlutEval out_ = (FlutEval)0;
-    bool local = (bool)0;
     bool local_1 = (bool)0;
+    bool local_2 = (bool)0;
     float ti = (float)0;
     float to = (float)0;
-    bool local_2 = (bool)0;
-    FlutCell x_11 = ConstructFlutCell(0u, 0.0);
+    bool local_3 = (bool)0;
+    FlutCell x_14 = ConstructFlutCell(0u, 0.0);
     float3 dropped = (0.0).xxx;
     float kept_mean = 0.0;
     float total_weight = 0.0;
@@ -470,18 +568,18 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
     const bool _e6 = flut_is_finite(theta_i_in);
     if (_e6) {
         const bool _e9 = flut_is_finite(theta_o_in);
-        local = _e9;
-    } else {
-        local = false;
-    }
-    bool _e11 = local;
-    if (_e11) {
-        const bool _e14 = flut_is_finite(phi_in);
-        local_1 = _e14;
+        local_1 = _e9;
     } else {
         local_1 = false;
     }
-    bool _e16 = local_1;
+    bool _e11 = local_1;
+    if (_e11) {
+        const bool _e14 = flut_is_finite(phi_in);
+        local_2 = _e14;
+    } else {
+        local_2 = false;
+    }
+    bool _e16 = local_2;
     if (!(_e16)) {
         FlutEval _e18 = out_;
         const FlutEval fluteval = _e18;
@@ -492,11 +590,11 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
     uint _e29 = flut_material.mirror;
     if ((_e29 != 0u)) {
         float _e34 = ti;
-        local_2 = (_e34 < 0.0);
+        local_3 = (_e34 < 0.0);
     } else {
-        local_2 = false;
+        local_3 = false;
     }
-    bool _e38 = local_2;
+    bool _e38 = local_3;
     if (_e38) {
         float _e39 = ti;
         ti = -(_e39);
@@ -515,7 +613,7 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
         float _e63 = to;
         const float _e64 = flut_sin(_e63);
         const FlutCell _e65 = flut_locate_x(_e62, _e64);
-        x_11 = _e65;
+        x_14 = _e65;
     }
     const float _e69 = flut_clamp(lod.blur, 0.0, 1000.0);
     float blur2_ = (_e69 * _e69);
@@ -564,13 +662,13 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
                     uint _e110 = s;
                     uint _e113 = flut_material.param_nodes;
                     uint _e116 = k_4;
-                    float4 a_3 = flut_albedo.Load(int4(uint2(_e44.theta_i[min(uint(_e106), 15u)], 0u), ((_e110 * _e113) + _e44.param[min(uint(_e116), 15u)]), int(0)));
+                    float4 a_6 = flut_albedo.Load(int4(uint2(_e44.theta_i[min(uint(_e106), 15u)], 0u), ((_e110 * _e113) + _e44.param[min(uint(_e116), 15u)]), int(0)));
                     float3 _e121 = albedo;
                     uint _e124 = k_4;
-                    albedo = (_e121 + (a_3.xyz * _e44.w[min(uint(_e124), 15u)]));
+                    albedo = (_e121 + (a_6.xyz * _e44.w[min(uint(_e124), 15u)]));
                     float _e128 = weight;
                     uint _e131 = k_4;
-                    weight = (_e128 + (a_3.w * _e44.w[min(uint(_e131), 15u)]));
+                    weight = (_e128 + (a_6.w * _e44.w[min(uint(_e131), 15u)]));
                 }
             }
             float _e138 = total_weight;
@@ -585,7 +683,7 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
             v_2 = ZeroValuefloat3();
             if (dense) {
                 uint _e152 = s;
-                FlutCell _e153 = x_11;
+                FlutCell _e153 = x_14;
                 const float3 _e154 = flut_dense_value(_e152, _e44, _e153, _e50);
                 v_2 = _e154;
                 float _e155 = kept_mean;
@@ -632,58 +730,60 @@ FlutEval flut_eval(float theta_i_in, float theta_o_in, float phi_in, float3 para
 
 float3 flut_angles(float3 u_in, float3 wi, float3 wo)
 {
-    bool local_3 = (bool)0;
     bool local_4 = (bool)0;
     bool local_5 = (bool)0;
     bool local_6 = (bool)0;
     bool local_7 = (bool)0;
+    bool local_8 = (bool)0;
 
     float nu = length(u_in);
     float ni = length(wi);
     float no = length(wo);
     if ((nu > 0.0)) {
-        local_3 = (ni > 0.0);
-    } else {
-        local_3 = false;
-    }
-    bool _e13 = local_3;
-    if (_e13) {
-        local_4 = (no > 0.0);
+        local_4 = (ni > 0.0);
     } else {
         local_4 = false;
     }
-    bool _e19 = local_4;
-    if (_e19) {
-        const bool _e22 = flut_is_finite(nu);
-        local_5 = _e22;
+    bool _e13 = local_4;
+    if (_e13) {
+        local_5 = (no > 0.0);
     } else {
         local_5 = false;
     }
-    bool _e24 = local_5;
-    if (_e24) {
-        const bool _e27 = flut_is_finite(ni);
-        local_6 = _e27;
+    bool _e19 = local_5;
+    if (_e19) {
+        const bool _e22 = flut_is_finite(nu);
+        local_6 = _e22;
     } else {
         local_6 = false;
     }
-    bool _e29 = local_6;
-    if (_e29) {
-        const bool _e32 = flut_is_finite(no);
-        local_7 = _e32;
+    bool _e24 = local_6;
+    if (_e24) {
+        const bool _e27 = flut_is_finite(ni);
+        local_7 = _e27;
     } else {
         local_7 = false;
     }
-    bool _e34 = local_7;
+    bool _e29 = local_7;
+    if (_e29) {
+        const bool _e32 = flut_is_finite(no);
+        local_8 = _e32;
+    } else {
+        local_8 = false;
+    }
+    bool _e34 = local_8;
     if (!(_e34)) {
         return float3(asfloat(2143289344u), 0.0, 0.0);
     }
-    float3 u_1 = (u_in / (nu).xxx);
-    float sin_i = clamp((dot(u_1, wi) / ni), -1.0, 1.0);
-    float sin_o = clamp((dot(u_1, wo) / no), -1.0, 1.0);
-    float3 pi = (wi - (u_1 * (sin_i * ni)));
-    float3 po = (wo - (u_1 * (sin_o * no)));
-    float phi_2 = atan2(dot(cross(pi, po), u_1), dot(pi, po));
-    return float3(asin(sin_i), asin(sin_o), phi_2);
+    float3 u_4 = (u_in / (nu).xxx);
+    float sin_i = clamp((dot(u_4, wi) / ni), -1.0, 1.0);
+    float sin_o = clamp((dot(u_4, wo) / no), -1.0, 1.0);
+    float3 pi = (wi - (u_4 * (sin_i * ni)));
+    float3 po = (wo - (u_4 * (sin_o * no)));
+    float phi_4 = atan2(dot(cross(pi, po), u_4), dot(pi, po));
+    const float _e63 = flut_asin(sin_i);
+    const float _e64 = flut_asin(sin_o);
+    return float3(_e63, _e64, phi_4);
 }
 
 FlutEval flut_eval_world(float3 u, float3 wi_1, float3 wo_1, float3 params_2, FlutLod lod_1)
@@ -692,6 +792,755 @@ FlutEval flut_eval_world(float3 u, float3 wi_1, float3 wo_1, float3 params_2, Fl
     const FlutEval _e9 = flut_eval(_e5.x, _e5.y, _e5.z, params_2, lod_1);
     const FlutEval fluteval_2 = _e9;
     return fluteval_2;
+}
+
+float flut_pdf(float theta_i_2, float theta_o_1, float phi_2, float3 params_3, FlutLod lod_2)
+{
+    const FlutEval _e5 = flut_eval(theta_i_2, theta_o_1, phi_2, params_3, lod_2);
+    return _e5.pdf;
+}
+
+float flut_mean(float4 t)
+{
+    bool local_9 = (bool)0;
+
+    uint _e3 = flut_material.grey;
+    if (!((_e3 != 0u))) {
+        uint _e11 = flut_material.table_grey;
+        local_9 = (_e11 != 0u);
+    } else {
+        local_9 = true;
+    }
+    bool _e15 = local_9;
+    if (_e15) {
+        return t.x;
+    }
+    return (((t.x + t.y) + t.z) * 0.33333334);
+}
+
+float flut_dist_cum(FlutDist d, uint j)
+{
+    if ((d.kind == 1u)) {
+        float4 _e10 = flut_xcdf.Load(int4(uint2(j, 0u), d.layer, int(0)));
+        return _e10.x;
+    }
+    float4 _e17 = flut_cdf.Load(int4(uint2(j, d.row), d.layer, int(0)));
+    float a_7 = _e17.x;
+    if ((d.kind == 0u)) {
+        return a_7;
+    }
+    float4 _e29 = flut_cdf.Load(int4(uint2(j, (d.row + 1u)), d.layer, int(0)));
+    float b_2 = _e29.x;
+    return (((1.0 - d.t) * a_7) + (d.t * b_2));
+}
+
+float flut_dist_f(FlutDist d_1, uint j_1)
+{
+    if ((d_1.kind == 1u)) {
+        uint _e9 = flut_material.phi.nodes;
+        float4 _e15 = flut_cdf.Load(int4(uint2((_e9 - 1u), j_1), d_1.layer, int(0)));
+        return _e15.x;
+    }
+    float4 _e22 = flut_table.Load(int4(uint2(j_1, d_1.row), d_1.layer, int(0)));
+    const float _e23 = flut_mean(_e22);
+    if ((d_1.kind == 0u)) {
+        return _e23;
+    }
+    float4 _e34 = flut_table.Load(int4(uint2(j_1, (d_1.row + 1u)), d_1.layer, int(0)));
+    const float _e35 = flut_mean(_e34);
+    return (((1.0 - d_1.t) * _e23) + (d_1.t * _e35));
+}
+
+uint naga_div(uint lhs, uint rhs) {
+    return lhs / (rhs == 0u ? 1u : rhs);
+}
+
+FlutCell flut_search(FlutDist d_2, float goal)
+{
+    uint lo_1 = 0u;
+    uint hi_1 = (uint)0;
+    uint i = (uint)0;
+    bool local_10 = (bool)0;
+    float u_1 = 0.5;
+
+    hi_1 = (d_2.n - 1u);
+    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+    while(true) {
+        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        uint _e8 = hi_1;
+        uint _e9 = lo_1;
+        if (((_e8 - _e9) > 1u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e13 = lo_1;
+            uint _e14 = hi_1;
+            uint mid = naga_div((_e13 + _e14), 2u);
+            const float _e18 = flut_dist_cum(d_2, mid);
+            if ((_e18 <= goal)) {
+                lo_1 = mid;
+            } else {
+                hi_1 = mid;
+            }
+        }
+    }
+    uint _e20 = lo_1;
+    i = _e20;
+    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
+    while(true) {
+        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        uint _e22 = i;
+        if ((_e22 > 0u)) {
+            uint _e27 = i;
+            const float _e30 = flut_dist_cum(d_2, (_e27 + 1u));
+            uint _e31 = i;
+            const float _e32 = flut_dist_cum(d_2, _e31);
+            local_10 = (_e30 <= _e32);
+        } else {
+            local_10 = false;
+        }
+        bool _e35 = local_10;
+        if (_e35) {
+        } else {
+            break;
+        }
+        {
+            uint _e36 = i;
+            i = (_e36 - 1u);
+        }
+    }
+    uint _e39 = i;
+    const float _e40 = flut_dist_cum(d_2, _e39);
+    uint _e41 = i;
+    const float _e44 = flut_dist_cum(d_2, (_e41 + 1u));
+    if ((_e44 > _e40)) {
+        const float _e53 = flut_clamp(((goal - _e40) / (_e44 - _e40)), 0.0, 1.0);
+        u_1 = _e53;
+    }
+    uint _e54 = i;
+    float _e55 = u_1;
+    const FlutCell flutcell_3 = ConstructFlutCell(_e54, _e55);
+    return flutcell_3;
+}
+
+float flut_linear_sample(float a_1, float b, float u_2)
+{
+    bool local_11 = (bool)0;
+
+    if (!((a_1 == b))) {
+        local_11 = !(((a_1 + b) > 0.0));
+    } else {
+        local_11 = true;
+    }
+    bool _e12 = local_11;
+    if (_e12) {
+        return u_2;
+    }
+    float d_6 = (a_1 + sqrt(max((((a_1 * a_1) * (1.0 - u_2)) + ((b * b) * u_2)), 0.0)));
+    if (!((d_6 > 0.0))) {
+        return u_2;
+    }
+    const float _e32 = flut_clamp(((u_2 * (a_1 + b)) / d_6), 0.0, 1.0);
+    return _e32;
+}
+
+float flut_dist_sample(FlutDist d_3, float u_3)
+{
+    const float _e5 = flut_dist_cum(d_3, (d_3.n - 1u));
+    const FlutCell _e7 = flut_search(d_3, (u_3 * _e5));
+    const float _e9 = flut_dist_f(d_3, _e7.i);
+    const float _e13 = flut_dist_f(d_3, (_e7.i + 1u));
+    const float _e15 = flut_linear_sample(_e9, _e13, _e7.t);
+    return ((float(_e7.i) + _e15) * d_3.h);
+}
+
+float flut_log1p(float x_15)
+{
+    if ((abs(x_15) <= 0.5)) {
+        float z_1 = (x_15 / (2.0 + x_15));
+        float z2_ = (z_1 * z_1);
+        return ((2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158)))))))))))))))))));
+    }
+    return log((1.0 + x_15));
+}
+
+float flut_sample_cone(float theta_c_in, float v_in, float u1_in, float u2_)
+{
+    float d_4 = (float)0;
+    float sign_ = -1.0;
+
+    const float _e6 = flut_clamp(v_in, FLUT_V_MIN, FLUT_V_MAX);
+    const float _e9 = flut_clamp(u1_in, 0.0, 1.0);
+    const float _e15 = flut_one_minus_exp_neg((2.0 / _e6));
+    const float _e17 = flut_log1p((-((1.0 - _e9)) * _e15));
+    const float _e22 = flut_clamp((-(_e6) * _e17), 0.0, 2.0);
+    float sin_psi = sqrt(max((_e22 * (2.0 - _e22)), 0.0));
+    const float _e31 = flut_clamp(theta_c_in, -1.5707964, FLUT_HALF_PI);
+    const float _e32 = flut_sin(_e31);
+    const float _e33 = flut_cos(_e31);
+    const float _e38 = flut_clamp(u2_, 0.0, 1.0);
+    const float _e41 = flut_sin((FLUT_HALF_PI - (FLUT_PI * _e38)));
+    float t_4 = ((sin_psi * _e41) * max(_e33, 0.0));
+    const float _e50 = flut_sin((0.7853982 - (0.5 * _e31)));
+    const float _e55 = flut_sin((0.7853982 + (0.5 * _e31)));
+    float to_north = ((((2.0 * _e50) * _e50) + (_e22 * _e32)) - t_4);
+    float to_south = ((((2.0 * _e55) * _e55) - (_e22 * _e32)) + t_4);
+    d_4 = to_south;
+    if ((to_north <= to_south)) {
+        d_4 = to_north;
+        sign_ = 1.0;
+    }
+    float _e73 = d_4;
+    const float _e76 = flut_clamp(_e73, 0.0, 1.0);
+    float half_ = sqrt(max((0.5 * _e76), 0.0));
+    float _e82 = sign_;
+    const float _e84 = flut_asin(half_);
+    return (_e82 * (FLUT_HALF_PI - (2.0 * _e84)));
+}
+
+uint flut_node_layer(uint s_1, FlutCorners c_3, uint k_5)
+{
+    uint _e5 = flut_material.param_nodes;
+    uint layer_2 = ((s_1 * _e5) + c_3.param[min(uint(k_5), 15u)]);
+    uint _e12 = flut_material.representation;
+    if ((_e12 == 1u)) {
+        uint _e18 = flut_material.theta_i.nodes;
+        return ((layer_2 * _e18) + c_3.theta_i[min(uint(k_5), 15u)]);
+    }
+    return layer_2;
+}
+
+float flut_node_weight(uint s_2, FlutCorners c_4, uint k_6)
+{
+    uint _e10 = flut_material.param_nodes;
+    float4 _e16 = flut_albedo.Load(int4(uint2(c_4.theta_i[min(uint(k_6), 15u)], 0u), ((s_2 * _e10) + c_4.param[min(uint(k_6), 15u)]), int(0)));
+    return _e16.w;
+}
+
+float flut_rescaled(float offset, float w)
+{
+    const float _e5 = flut_clamp((offset / w), FLUT_U_LO, FLUT_U_HI);
+    return _e5;
+}
+
+FlutDist ConstructFlutDist(uint arg0, uint arg1, uint arg2, float arg3, uint arg4, float arg5) {
+    FlutDist ret = (FlutDist)0;
+    ret.kind = arg0;
+    ret.layer = arg1;
+    ret.row = arg2;
+    ret.t = arg3;
+    ret.n = arg4;
+    ret.h = arg5;
+    return ret;
+}
+
+FlutSample flut_sample(float theta_i_in_1, float3 params_4, float3 u_in_1, FlutLod lod_3)
+{
+    FlutSample out_1 = (FlutSample)0;
+    bool local_12 = (bool)0;
+    bool local_13 = (bool)0;
+    bool local_14 = (bool)0;
+    float ti_1 = (float)0;
+    bool local_15 = (bool)0;
+    FlutMixture mix = (FlutMixture)0;
+    uint n = 0u;
+    float dropped_1 = 0.0;
+    uint s_3 = 0u;
+    float sw = (float)0;
+    uint k_7 = (uint)0;
+    uint k_8 = (uint)0;
+    uint i_1 = 1u;
+    uint j_2 = (uint)0;
+    bool local_16 = (bool)0;
+    float all_ = 0.0;
+    uint i_2 = 0u;
+    float acc_1 = 0.0;
+    uint chosen = (uint)0;
+    float ur = (float)0;
+    uint i_3 = 0u;
+    bool local_17 = (bool)0;
+    float to_1 = 0.0;
+    float phi_3 = 0.0;
+    float phi_abs = 0.0;
+    float sign_u = (float)0;
+    float u_rad = (float)0;
+    bool local_18 = (bool)0;
+
+    out_1.valid = false;
+    const bool _e7 = flut_is_finite(theta_i_in_1);
+    if (_e7) {
+        const bool _e11 = flut_is_finite(u_in_1.x);
+        local_12 = _e11;
+    } else {
+        local_12 = false;
+    }
+    bool _e13 = local_12;
+    if (_e13) {
+        const bool _e17 = flut_is_finite(u_in_1.y);
+        local_13 = _e17;
+    } else {
+        local_13 = false;
+    }
+    bool _e19 = local_13;
+    if (_e19) {
+        const bool _e23 = flut_is_finite(u_in_1.z);
+        local_14 = _e23;
+    } else {
+        local_14 = false;
+    }
+    bool _e25 = local_14;
+    if (!(_e25)) {
+        FlutSample _e27 = out_1;
+        const FlutSample flutsample = _e27;
+        return flutsample;
+    }
+    const float _e31 = flut_clamp(u_in_1.x, FLUT_U_LO, FLUT_U_HI);
+    const float _e35 = flut_clamp(u_in_1.y, FLUT_U_LO, FLUT_U_HI);
+    const float _e39 = flut_clamp(u_in_1.z, FLUT_U_LO, FLUT_U_HI);
+    float3 u_5 = float3(_e31, _e35, _e39);
+    ti_1 = clamp(theta_i_in_1, -1.5707964, FLUT_HALF_PI);
+    uint _e47 = flut_material.mirror;
+    if ((_e47 != 0u)) {
+        float _e52 = ti_1;
+        local_15 = (_e52 < 0.0);
+    } else {
+        local_15 = false;
+    }
+    bool flip = local_15;
+    if (flip) {
+        float _e57 = ti_1;
+        ti_1 = -(_e57);
+    }
+    float _e59 = ti_1;
+    const FlutCorners _e60 = flut_corners(params_4, _e59);
+    uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
+        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e138 = s_3;
+            s_3 = (_e138 + 1u);
+        }
+        loop_init_7 = false;
+        uint _e68 = s_3;
+        uint _e71 = flut_material.n_slots;
+        if ((_e68 < _e71)) {
+        } else {
+            break;
+        }
+        {
+            uint _e77 = s_3;
+            uint _e79 = flut_material.slot_lobe[_e77];
+            if (((lod_3.lobe_mask & (1u << _e79)) == 0u)) {
+                sw = 0.0;
+                k_7 = 0u;
+                uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
+                bool loop_init_8 = true;
+                while(true) {
+                    if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
+                    loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+                    if (!loop_init_8) {
+                        uint _e101 = k_7;
+                        k_7 = (_e101 + 1u);
+                    }
+                    loop_init_8 = false;
+                    uint _e88 = k_7;
+                    if ((_e88 < _e60.n)) {
+                    } else {
+                        break;
+                    }
+                    {
+                        float _e91 = sw;
+                        uint _e92 = s_3;
+                        uint _e93 = k_7;
+                        const float _e94 = flut_node_weight(_e92, _e60, _e93);
+                        uint _e96 = k_7;
+                        sw = (_e91 + (_e94 * _e60.w[min(uint(_e96), 15u)]));
+                    }
+                }
+                float _e103 = dropped_1;
+                float _e104 = sw;
+                dropped_1 = (_e103 + _e104);
+                continue;
+            }
+            k_8 = 0u;
+            uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
+            bool loop_init_9 = true;
+            while(true) {
+                if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
+                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+                if (!loop_init_9) {
+                    uint _e135 = k_8;
+                    k_8 = (_e135 + 1u);
+                }
+                loop_init_9 = false;
+                uint _e108 = k_8;
+                if ((_e108 < _e60.n)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e112 = k_8;
+                    uint _e114 = s_3;
+                    uint _e115 = k_8;
+                    const float _e116 = flut_node_weight(_e114, _e60, _e115);
+                    float wk = (_e60.w[min(uint(_e112), 15u)] * _e116);
+                    if ((wk > 0.0)) {
+                        uint _e121 = n;
+                        mix.w[min(uint(_e121), 64u)] = wk;
+                        uint _e124 = n;
+                        uint _e126 = s_3;
+                        uint _e129 = k_8;
+                        mix.id[min(uint(_e124), 64u)] = ((_e126 << 8u) | _e129);
+                        uint _e132 = n;
+                        n = (_e132 + 1u);
+                    }
+                }
+            }
+        }
+    }
+    float _e140 = dropped_1;
+    if ((_e140 > 0.0)) {
+        uint _e144 = n;
+        float _e146 = dropped_1;
+        mix.w[min(uint(_e144), 64u)] = _e146;
+        uint _e148 = n;
+        mix.id[min(uint(_e148), 64u)] = 65535u;
+        uint _e152 = n;
+        n = (_e152 + 1u);
+    }
+    uint _e154 = n;
+    if ((_e154 == 0u)) {
+        FlutSample _e157 = out_1;
+        const FlutSample flutsample_1 = _e157;
+        return flutsample_1;
+    }
+    uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
+    bool loop_init_10 = true;
+    while(true) {
+        if (all(loop_bound_12 == uint2(0u, 0u))) { break; }
+        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+        if (!loop_init_10) {
+            uint _e215 = i_1;
+            i_1 = (_e215 + 1u);
+        }
+        loop_init_10 = false;
+        uint _e160 = i_1;
+        uint _e161 = n;
+        if ((_e160 < _e161)) {
+        } else {
+            break;
+        }
+        {
+            uint _e164 = i_1;
+            float wi_3 = mix.w[min(uint(_e164), 64u)];
+            uint _e168 = i_1;
+            uint ii = mix.id[min(uint(_e168), 64u)];
+            uint _e171 = i_1;
+            j_2 = _e171;
+            uint2 loop_bound_13 = uint2(4294967295u, 4294967295u);
+            while(true) {
+                if (all(loop_bound_13 == uint2(0u, 0u))) { break; }
+                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                uint _e173 = j_2;
+                if ((_e173 > 0u)) {
+                    uint _e179 = j_2;
+                    float _e183 = mix.w[min(uint((_e179 - 1u)), 64u)];
+                    local_16 = (_e183 > wi_3);
+                } else {
+                    local_16 = false;
+                }
+                bool _e186 = local_16;
+                if (_e186) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e188 = j_2;
+                    uint _e191 = j_2;
+                    float _e195 = mix.w[min(uint((_e191 - 1u)), 64u)];
+                    mix.w[min(uint(_e188), 64u)] = _e195;
+                    uint _e197 = j_2;
+                    uint _e200 = j_2;
+                    uint _e204 = mix.id[min(uint((_e200 - 1u)), 64u)];
+                    mix.id[min(uint(_e197), 64u)] = _e204;
+                    uint _e206 = j_2;
+                    j_2 = (_e206 - 1u);
+                }
+            }
+            uint _e209 = j_2;
+            mix.w[min(uint(_e209), 64u)] = wi_3;
+            uint _e212 = j_2;
+            mix.id[min(uint(_e212), 64u)] = ii;
+        }
+    }
+    uint2 loop_bound_14 = uint2(4294967295u, 4294967295u);
+    bool loop_init_11 = true;
+    while(true) {
+        if (all(loop_bound_14 == uint2(0u, 0u))) { break; }
+        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+        if (!loop_init_11) {
+            uint _e231 = i_2;
+            i_2 = (_e231 + 1u);
+        }
+        loop_init_11 = false;
+        uint _e221 = i_2;
+        uint _e222 = n;
+        if ((_e221 < _e222)) {
+        } else {
+            break;
+        }
+        {
+            float _e224 = all_;
+            uint _e226 = i_2;
+            float _e228 = mix.w[min(uint(_e226), 64u)];
+            all_ = (_e224 + _e228);
+        }
+    }
+    float _e234 = all_;
+    float goal_1 = (u_5.x * _e234);
+    uint _e239 = n;
+    uint _e243 = mix.id[min(uint((_e239 - 1u)), 64u)];
+    chosen = _e243;
+    float _e245 = acc_1;
+    uint _e248 = n;
+    float _e252 = mix.w[min(uint((_e248 - 1u)), 64u)];
+    const float _e253 = flut_rescaled((goal_1 - _e245), _e252);
+    ur = _e253;
+    uint2 loop_bound_15 = uint2(4294967295u, 4294967295u);
+    bool loop_init_12 = true;
+    while(true) {
+        if (all(loop_bound_15 == uint2(0u, 0u))) { break; }
+        loop_bound_15 -= uint2(loop_bound_15.y == 0u, 1u);
+        if (!loop_init_12) {
+            uint _e295 = i_3;
+            i_3 = (_e295 + 1u);
+        }
+        loop_init_12 = false;
+        uint _e257 = i_3;
+        uint _e258 = n;
+        if ((_e257 < _e258)) {
+        } else {
+            break;
+        }
+        {
+            float _e260 = acc_1;
+            uint _e262 = i_3;
+            float _e264 = mix.w[min(uint(_e262), 64u)];
+            if (!((goal_1 < (_e260 + _e264)))) {
+                uint _e270 = i_3;
+                uint _e273 = n;
+                local_17 = ((_e270 + 1u) == _e273);
+            } else {
+                local_17 = true;
+            }
+            bool _e276 = local_17;
+            if (_e276) {
+                uint _e278 = i_3;
+                uint _e280 = mix.id[min(uint(_e278), 64u)];
+                chosen = _e280;
+                float _e281 = acc_1;
+                uint _e284 = i_3;
+                float _e286 = mix.w[min(uint(_e284), 64u)];
+                const float _e287 = flut_rescaled((goal_1 - _e281), _e286);
+                ur = _e287;
+                break;
+            }
+            float _e288 = acc_1;
+            uint _e290 = i_3;
+            float _e292 = mix.w[min(uint(_e290), 64u)];
+            acc_1 = (_e288 + _e292);
+        }
+    }
+    uint _e297 = chosen;
+    bool found = (_e297 != 65535u);
+    uint _e300 = chosen;
+    uint cs = (_e300 >> 8u);
+    uint _e303 = chosen;
+    uint ck = (_e303 & 255u);
+    if (!(found)) {
+        const float _e316 = flut_asin(((2.0 * u_5.y) - 1.0));
+        to_1 = _e316;
+        phi_3 = (FLUT_PI * ((2.0 * u_5.z) - 1.0));
+        out_1.lobe = 4u;
+    } else {
+        const uint _e326 = flut_node_layer(cs, _e60, ck);
+        sign_u = u_5.z;
+        uint _e333 = flut_material.representation;
+        if ((_e333 == 1u)) {
+            uint nx = flut_material.theta_o.nodes;
+            float _e345 = flut_material.theta_o.step_;
+            FlutDist marginal = ConstructFlutDist(1u, _e326, 0u, 0.0, nx, _e345);
+            float _e348 = ur;
+            const float _e351 = flut_dist_cum(marginal, (nx - 1u));
+            const FlutCell _e353 = flut_search(marginal, (_e348 * _e351));
+            const float _e355 = flut_dist_f(marginal, _e353.i);
+            const float _e359 = flut_dist_f(marginal, (_e353.i + 1u));
+            const float _e361 = flut_linear_sample(_e355, _e359, _e353.t);
+            float _e365 = flut_material.theta_o.x0_;
+            float _e372 = flut_material.theta_o.step_;
+            float x_16 = (_e365 + ((float(_e353.i) + _e361) * _e372));
+            uint _e380 = flut_material.phi.nodes;
+            float _e384 = flut_material.phi.step_;
+            FlutDist row = ConstructFlutDist(2u, _e326, _e353.i, _e361, _e380, _e384);
+            const float _e387 = flut_dist_sample(row, u_5.y);
+            const float _e390 = flut_clamp(_e387, 0.0, FLUT_PI);
+            phi_abs = _e390;
+            const float _e393 = flut_clamp(x_16, -1.0, 1.0);
+            const float _e394 = flut_asin(_e393);
+            to_1 = _e394;
+        } else {
+            uint _e401 = flut_material.phi.nodes;
+            float _e405 = flut_material.phi.step_;
+            FlutDist row_1 = ConstructFlutDist(0u, _e326, _e60.theta_i[min(uint(ck), 15u)], 0.0, _e401, _e405);
+            const float _e409 = flut_dist_sample(row_1, u_5.y);
+            const float _e412 = flut_clamp(_e409, 0.0, FLUT_PI);
+            phi_abs = _e412;
+            FlutAxis _e415 = flut_material.phi;
+            float _e416 = phi_abs;
+            const FlutCell _e417 = flut_locate(_e415, _e416);
+            float _e418 = ti_1;
+            const FlutRecord _e419 = flut_lobe_record(cs, _e60, _e417, _e418);
+            const float _e423 = flut_clamp(lod_3.blur, 0.0, 1000.0);
+            float _e424 = ur;
+            u_rad = ((2.0 * _e424) - 1.0);
+            float _e430 = ur;
+            if ((_e430 < 0.5)) {
+                float _e433 = ur;
+                u_rad = (2.0 * _e433);
+            }
+            float _e442 = u_rad;
+            const float _e444 = flut_sample_cone(_e419.theta_cone, ((_e419.sigma * _e419.sigma) + (_e423 * _e423)), _e442, u_5.z);
+            to_1 = _e444;
+            float _e445 = ur;
+            sign_u = _e445;
+        }
+        float _e446 = phi_abs;
+        phi_3 = _e446;
+        float _e447 = sign_u;
+        if ((_e447 < 0.5)) {
+            float _e450 = phi_abs;
+            phi_3 = -(_e450);
+        }
+        uint _e456 = flut_material.slot_lobe[cs];
+        out_1.lobe = _e456;
+    }
+    if (flip) {
+        float _e457 = to_1;
+        to_1 = -(_e457);
+    }
+    float _e459 = to_1;
+    float _e460 = phi_3;
+    const FlutEval _e461 = flut_eval(theta_i_in_1, _e459, _e460, params_4, lod_3);
+    if (!(!((_e461.pdf > 0.0)))) {
+        const bool _e470 = flut_is_finite(_e461.pdf);
+        local_18 = !(_e470);
+    } else {
+        local_18 = true;
+    }
+    bool _e473 = local_18;
+    if (_e473) {
+        FlutSample _e474 = out_1;
+        const FlutSample flutsample_2 = _e474;
+        return flutsample_2;
+    }
+    out_1.valid = true;
+    float _e478 = to_1;
+    out_1.theta_o = _e478;
+    float _e480 = phi_3;
+    const float _e481 = flut_wrap_angle(_e480);
+    out_1.phi = _e481;
+    out_1.pdf = _e461.pdf;
+    out_1.value = _e461.total;
+    out_1.weight = (_e461.total * (1.0 / _e461.pdf));
+    FlutSample _e492 = out_1;
+    const FlutSample flutsample_3 = _e492;
+    return flutsample_3;
+}
+
+FlutWorldSample flut_sample_world(float3 u_in_2, float3 wi_2, float3 params_5, float3 rnd, FlutLod lod_4)
+{
+    FlutWorldSample out_2 = (FlutWorldSample)0;
+    bool local_19 = (bool)0;
+    bool local_20 = (bool)0;
+    bool local_21 = (bool)0;
+    float3 a_2 = (float3)0;
+    float3 t_1 = float3(0.0, 1.0, 0.0);
+
+    out_2.sample_.valid = false;
+    float nu_1 = length(u_in_2);
+    float ni_1 = length(wi_2);
+    if ((nu_1 > 0.0)) {
+        local_19 = (ni_1 > 0.0);
+    } else {
+        local_19 = false;
+    }
+    bool _e18 = local_19;
+    if (_e18) {
+        const bool _e21 = flut_is_finite(nu_1);
+        local_20 = _e21;
+    } else {
+        local_20 = false;
+    }
+    bool _e23 = local_20;
+    if (_e23) {
+        const bool _e26 = flut_is_finite(ni_1);
+        local_21 = _e26;
+    } else {
+        local_21 = false;
+    }
+    bool _e28 = local_21;
+    if (!(_e28)) {
+        FlutWorldSample _e30 = out_2;
+        const FlutWorldSample flutworldsample = _e30;
+        return flutworldsample;
+    }
+    float3 uu = (u_in_2 / (nu_1).xxx);
+    float sin_i_1 = clamp((dot(uu, wi_2) / ni_1), -1.0, 1.0);
+    a_2 = (wi_2 - (uu * (sin_i_1 * ni_1)));
+    float3 _e42 = a_2;
+    float na = length(_e42);
+    if ((na > (1e-12 * ni_1))) {
+        float3 _e47 = a_2;
+        a_2 = (_e47 / (na).xxx);
+    } else {
+        if ((abs(uu.x) < 0.9)) {
+            t_1 = float3(1.0, 0.0, 0.0);
+        }
+        float3 _e63 = t_1;
+        float3 _e64 = t_1;
+        a_2 = normalize((_e63 - (uu * dot(_e64, uu))));
+    }
+    float3 _e69 = a_2;
+    float3 b_3 = cross(uu, _e69);
+    const float _e72 = flut_asin(sin_i_1);
+    const FlutSample _e73 = flut_sample(_e72, params_5, rnd, lod_4);
+    out_2.sample_ = _e73;
+    bool _e76 = out_2.sample_.valid;
+    if (!(_e76)) {
+        FlutWorldSample _e78 = out_2;
+        const FlutWorldSample flutworldsample_1 = _e78;
+        return flutworldsample_1;
+    }
+    float _e81 = out_2.sample_.theta_o;
+    const float _e82 = flut_sin(_e81);
+    float _e85 = out_2.sample_.theta_o;
+    const float _e86 = flut_cos(_e85);
+    float _e89 = out_2.sample_.phi;
+    float h = (0.5 * _e89);
+    const float _e92 = flut_sin(h);
+    const float _e93 = flut_cos(h);
+    float sp = ((2.0 * _e92) * _e93);
+    float cp = ((_e93 * _e93) - (_e92 * _e92));
+    float3 _e101 = a_2;
+    out_2.wo = ((_e86 * ((cp * _e101) + (sp * b_3))) + (_e82 * uu));
+    FlutWorldSample _e108 = out_2;
+    const FlutWorldSample flutworldsample_2 = _e108;
+    return flutworldsample_2;
 }
 
 FlutLod ConstructFlutLod(uint arg0, float arg1) {
@@ -720,21 +1569,21 @@ void flut_eval_all(uint3 id : SV_DispatchThreadID)
     if ((id.x >= _e4)) {
         return;
     }
-    FlutPoint p = ConstructFlutPoint(asfloat(flut_points.Load(id.x*32+0)), asfloat(flut_points.Load(id.x*32+4)), asfloat(flut_points.Load(id.x*32+8)), asfloat(flut_points.Load(id.x*32+12)), asfloat(flut_points.Load4(id.x*32+16)));
+    FlutPoint p_1 = ConstructFlutPoint(asfloat(flut_points.Load(id.x*32+0)), asfloat(flut_points.Load(id.x*32+4)), asfloat(flut_points.Load(id.x*32+8)), asfloat(flut_points.Load(id.x*32+12)), asfloat(flut_points.Load4(id.x*32+16)));
     uint _e17 = flut_harness.lobe_mask;
     float _e20 = flut_harness.blur;
-    const FlutEval _e22 = flut_eval(p.theta_i, p.theta_o, p.phi, p.params.xyz, ConstructFlutLod(_e17, _e20));
+    const FlutEval _e22 = flut_eval(p_1.theta_i, p_1.theta_o, p_1.phi, p_1.params.xyz, ConstructFlutLod(_e17, _e20));
     uint o = (6u * id.x);
-    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
-    bool loop_init_7 = true;
+    uint2 loop_bound_16 = uint2(4294967295u, 4294967295u);
+    bool loop_init_13 = true;
     while(true) {
-        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
-        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-        if (!loop_init_7) {
+        if (all(loop_bound_16 == uint2(0u, 0u))) { break; }
+        loop_bound_16 -= uint2(loop_bound_16.y == 0u, 1u);
+        if (!loop_init_13) {
             uint _e41 = l;
             l = (_e41 + 1u);
         }
-        loop_init_7 = false;
+        loop_init_13 = false;
         uint _e28 = l;
         if ((_e28 < 4u)) {
         } else {
@@ -758,10 +1607,46 @@ void flut_eval_total(uint3 id_1 : SV_DispatchThreadID)
     if ((id_1.x >= _e4)) {
         return;
     }
-    FlutPoint p_1 = ConstructFlutPoint(asfloat(flut_points.Load(id_1.x*32+0)), asfloat(flut_points.Load(id_1.x*32+4)), asfloat(flut_points.Load(id_1.x*32+8)), asfloat(flut_points.Load(id_1.x*32+12)), asfloat(flut_points.Load4(id_1.x*32+16)));
+    FlutPoint p_2 = ConstructFlutPoint(asfloat(flut_points.Load(id_1.x*32+0)), asfloat(flut_points.Load(id_1.x*32+4)), asfloat(flut_points.Load(id_1.x*32+8)), asfloat(flut_points.Load(id_1.x*32+12)), asfloat(flut_points.Load4(id_1.x*32+16)));
     uint _e17 = flut_harness.lobe_mask;
     float _e20 = flut_harness.blur;
-    const FlutEval _e22 = flut_eval(p_1.theta_i, p_1.theta_o, p_1.phi, p_1.params.xyz, ConstructFlutLod(_e17, _e20));
+    const FlutEval _e22 = flut_eval(p_2.theta_i, p_2.theta_o, p_2.phi, p_2.params.xyz, ConstructFlutLod(_e17, _e20));
     flut_results.Store4(id_1.x*16, asuint(float4(_e22.total, _e22.pdf)));
+    return;
+}
+
+[numthreads(64, 1, 1)]
+void flut_sample_all(uint3 id_2 : SV_DispatchThreadID)
+{
+    uint _e4 = flut_harness.count;
+    if ((id_2.x >= _e4)) {
+        return;
+    }
+    FlutPoint p_3 = ConstructFlutPoint(asfloat(flut_points.Load(id_2.x*32+0)), asfloat(flut_points.Load(id_2.x*32+4)), asfloat(flut_points.Load(id_2.x*32+8)), asfloat(flut_points.Load(id_2.x*32+12)), asfloat(flut_points.Load4(id_2.x*32+16)));
+    uint _e19 = flut_harness.lobe_mask;
+    float _e22 = flut_harness.blur;
+    const FlutSample _e24 = flut_sample(p_3.theta_i, p_3.params.xyz, float3(p_3.theta_o, p_3.phi, p_3.reserved), ConstructFlutLod(_e19, _e22));
+    uint o_1 = (3u * id_2.x);
+    flut_results.Store4(o_1*16, asuint(float4(_e24.theta_o, _e24.phi, _e24.pdf, float(_e24.lobe))));
+    flut_results.Store4((o_1 + 1u)*16, asuint(float4(_e24.value, (_e24.valid ? 1.0 : 0.0))));
+    flut_results.Store4((o_1 + 2u)*16, asuint(float4(_e24.weight, 0.0)));
+    return;
+}
+
+[numthreads(64, 1, 1)]
+void flut_sample_world_all(uint3 id_3 : SV_DispatchThreadID)
+{
+    uint _e4 = flut_harness.count;
+    if ((id_3.x >= _e4)) {
+        return;
+    }
+    FlutPoint p_4 = ConstructFlutPoint(asfloat(flut_points.Load(id_3.x*32+0)), asfloat(flut_points.Load(id_3.x*32+4)), asfloat(flut_points.Load(id_3.x*32+8)), asfloat(flut_points.Load(id_3.x*32+12)), asfloat(flut_points.Load4(id_3.x*32+16)));
+    uint _e24 = flut_harness.lobe_mask;
+    float _e27 = flut_harness.blur;
+    const FlutWorldSample _e29 = flut_sample_world(float3(0.0, 0.0, 1.0), p_4.params.xyz, (0.0).xxx, float3(p_4.theta_o, p_4.phi, p_4.reserved), ConstructFlutLod(_e24, _e27));
+    uint o_2 = (3u * id_3.x);
+    flut_results.Store4(o_2*16, asuint(float4(_e29.wo, _e29.sample_.pdf)));
+    flut_results.Store4((o_2 + 1u)*16, asuint(float4(_e29.sample_.weight, (_e29.sample_.valid ? 1.0 : 0.0))));
+    flut_results.Store4((o_2 + 2u)*16, asuint(float4(_e29.sample_.theta_o, _e29.sample_.phi, 0.0, 0.0)));
     return;
 }

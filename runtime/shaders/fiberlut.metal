@@ -7,8 +7,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size5;
-    uint size6;
+    uint size7;
+    uint size8;
 };
 
 struct FlutAxis {
@@ -18,8 +18,8 @@ struct FlutAxis {
     float hi;
     uint nodes;
     uint warp;
+    float step;
     uint reserved0_;
-    uint reserved1_;
 };
 struct type_2 {
     FlutAxis inner[3];
@@ -36,7 +36,7 @@ struct FlutMaterial {
     uint mirror;
     uint param_nodes;
     uint table_grey;
-    uint reserved1_;
+    uint grey;
     uint reserved2_;
     metal::uint4 reserved3_;
 };
@@ -75,6 +75,39 @@ struct FlutRecord {
     float sigma;
     char _pad3[12];
 };
+struct FlutSample {
+    float theta_o;
+    float phi;
+    uint lobe;
+    bool valid;
+    char _pad4[3];
+    float pdf;
+    char _pad5[12];
+    metal::float3 value;
+    metal::float3 weight;
+};
+struct FlutDist {
+    uint kind;
+    uint layer;
+    uint row;
+    float t;
+    uint n;
+    float h;
+};
+struct type_12 {
+    float inner[65];
+};
+struct type_13 {
+    uint inner[65];
+};
+struct FlutMixture {
+    type_12 w;
+    type_13 id;
+};
+struct FlutWorldSample {
+    metal::float3 wo;
+    FlutSample sample;
+};
 struct FlutPoint {
     float theta_i;
     float theta_o;
@@ -88,13 +121,15 @@ struct FlutHarness {
     uint count;
     uint reserved;
 };
-typedef FlutPoint type_12[1];
-typedef metal::float4 type_13[1];
+typedef FlutPoint type_14[1];
+typedef metal::float4 type_15[1];
 constant float FLUT_PI = 3.1415927;
 constant float FLUT_HALF_PI = 1.5707964;
 constant float FLUT_INV_4PI = 0.07957747;
 constant float FLUT_V_MIN = 0.0000000001;
 constant float FLUT_V_MAX = 1000000000000.0;
+constant float FLUT_U_LO = 0.000000059604645;
+constant float FLUT_U_HI = 0.99999994;
 
 bool flut_is_finite(
     float x
@@ -124,46 +159,103 @@ float flut_sin(
     float x_3
 ) {
     float x2_ = x_3 * x_3;
-    return x_3 * (1.0 + (x2_ * (-0.16666667 + (x2_ * (0.008333334 + (x2_ * (-0.0001984127 + (x2_ * (0.0000027557319 + (x2_ * (-0.000000025052108 + (x2_ * 0.00000000016059044))))))))))));
+    return x_3 * (1.0 + (x2_ * (-0.16666667 + (x2_ * (0.008333334 + (x2_ * (-0.0001984127 + (x2_ * (0.0000027557319 + (x2_ * -0.000000025052108))))))))));
 }
 
 float flut_cos(
-    float theta
-) {
-    float _e4 = flut_sin(FLUT_HALF_PI - metal::abs(theta));
-    return _e4;
-}
-
-float flut_expm1_(
     float x_4
 ) {
-    if (metal::abs(x_4) < 0.1) {
-        return x_4 * (1.0 + (x_4 * (0.5 + (x_4 * (0.16666667 + (x_4 * (0.041666668 + (x_4 * (0.008333334 + (x_4 * (0.0013888889 + (x_4 * 0.0001984127))))))))))));
+    float x2_1 = x_4 * x_4;
+    return 1.0 + (x2_1 * (-0.5 + (x2_1 * (0.041666668 + (x2_1 * (-0.0013888889 + (x2_1 * (0.000024801588 + (x2_1 * (-0.0000002755732 + (x2_1 * 0.0000000020876756)))))))))));
+}
+
+int naga_f2i32(float value) {
+    return static_cast<int>(metal::clamp(value, -2147483600.0, 2147483500.0));
+}
+
+float flut_exp(
+    float x_in
+) {
+    float x_5 = {};
+    bool in_range = x_in > -87.3;
+    x_5 = metal::min(x_in, 88.0);
+    if (!(in_range)) {
+        x_5 = 0.0;
     }
-    return metal::exp(x_4) - 1.0;
+    float _e11 = x_5;
+    float nf = metal::rint(_e11 * 1.442695);
+    float _e14 = x_5;
+    float r_1 = (_e14 - (nf * 0.69314575)) - (nf * 0.0000014286068);
+    float p = 1.0 + (r_1 * (1.0 + (r_1 * (0.5 + (r_1 * (0.16666667 + (r_1 * (0.041666668 + (r_1 * (0.008333334 + (r_1 * (0.0013888889 + (r_1 * 0.0001984127)))))))))))));
+    float scale = as_type<float>(static_cast<uint>(as_type<int>(as_type<uint>(naga_f2i32(nf)) + as_type<uint>(127))) << 23u);
+    if (in_range) {
+        return p * scale;
+    }
+    return 0.0;
+}
+
+float flut_one_minus_exp_neg(
+    float x_6
+) {
+    if (x_6 < 0.35) {
+        return x_6 * (1.0 - (x_6 * (0.5 - (x_6 * (0.16666667 - (x_6 * (0.041666668 - (x_6 * (0.008333334 - (x_6 * (0.0013888889 - (x_6 * (0.0001984127 - (x_6 * 0.000024801588))))))))))))));
+    }
+    float _e27 = flut_exp(-(x_6));
+    return 1.0 - _e27;
+}
+
+float flut_asin_small(
+    float x_7
+) {
+    float z = x_7 * x_7;
+    return x_7 * (1.0 + (z * (0.16666667 + (z * (0.075 + (z * (0.04464286 + (z * (0.030381944 + (z * (0.022372158 + (z * (0.017352764 + (z * (0.013964844 + (z * (0.011551801 + (z * (0.009761609 + (z * 0.008390335))))))))))))))))))));
+}
+
+float flut_asin(
+    float x_in_1
+) {
+    float _e3 = flut_clamp(x_in_1, -1.0, 1.0);
+    float a_3 = metal::abs(_e3);
+    if (a_3 <= 0.5) {
+        float _e7 = flut_asin_small(_e3);
+        return _e7;
+    }
+    float _e14 = flut_asin_small(metal::sqrt(0.5 * (1.0 - a_3)));
+    float r_2 = FLUT_HALF_PI - (2.0 * _e14);
+    return (_e3 < 0.0) ? -(r_2) : r_2;
 }
 
 float flut_wrap_angle(
-    float x_5
+    float x_8
 ) {
-    float y = (x_5 + FLUT_PI) - (6.2831855 * metal::floor((x_5 + FLUT_PI) / 6.2831855));
-    float w = y - FLUT_PI;
-    return (w <= -3.1415927) ? (w + 6.2831855) : w;
+    bool local = {};
+    if (x_8 > -3.1415927) {
+        local = x_8 <= FLUT_PI;
+    } else {
+        local = false;
+    }
+    bool _e8 = local;
+    if (_e8) {
+        return x_8;
+    }
+    float y = (x_8 + FLUT_PI) - (6.2831855 * metal::floor((x_8 + FLUT_PI) / 6.2831855));
+    float w_1 = y - FLUT_PI;
+    return (w_1 <= -3.1415927) ? (w_1 + 6.2831855) : w_1;
 }
 
 float flut_i0_minus_one_small(
-    float x_6
+    float x_9
 ) {
-    float t = x_6 / 3.75;
-    float t2_ = t * t;
+    float t_2 = x_9 / 3.75;
+    float t2_ = t_2 * t_2;
     return t2_ * (3.5156229 + (t2_ * (3.0899425 + (t2_ * (1.2067492 + (t2_ * (0.2659732 + (t2_ * (0.0360768 + (t2_ * 0.0045813))))))))));
 }
 
 float flut_sqrt_x_i0e_large(
-    float x_7
+    float x_10
 ) {
-    float t_1 = 3.75 / x_7;
-    return 0.3989423 + (t_1 * (0.01328592 + (t_1 * (0.00225319 + (t_1 * (-0.00157565 + (t_1 * (0.00916281 + (t_1 * (-0.02057706 + (t_1 * (0.02635537 + (t_1 * (-0.01647633 + (t_1 * 0.00392377)))))))))))))));
+    float t_3 = 3.75 / x_10;
+    return 0.3989423 + (t_3 * (0.01328592 + (t_3 * (0.00225319 + (t_3 * (-0.00157565 + (t_3 * (0.00916281 + (t_3 * (-0.02057706 + (t_3 * (0.02635537 + (t_3 * (-0.01647633 + (t_3 * 0.00392377)))))))))))))));
 }
 
 float flut_mc(
@@ -173,24 +265,27 @@ float flut_mc(
     float v
 ) {
     float norm = {};
-    float k_5 = 1.0 / metal::clamp(v, FLUT_V_MIN, FLUT_V_MAX);
+    float _e6 = flut_clamp(v, FLUT_V_MIN, FLUT_V_MAX);
+    float k_9 = 1.0 / _e6;
     float _e12 = flut_sin((theta_o - theta_c) * 0.5);
     float _e13 = flut_cos(theta_c);
-    float a_1 = (k_5 * metal::max(_e13, 0.0)) * cos_o;
-    norm = k_5;
-    if (k_5 <= 9.0) {
-        float _e23 = flut_expm1_(-2.0 * k_5);
-        norm = k_5 / -(_e23);
+    float a_4 = (k_9 * metal::max(_e13, 0.0)) * cos_o;
+    norm = k_9;
+    if (k_9 <= 9.0) {
+        float _e23 = flut_one_minus_exp_neg(2.0 * k_9);
+        norm = k_9 / _e23;
     }
-    float e = ((-2.0 * k_5) * _e12) * _e12;
-    if (a_1 <= 3.75) {
-        float _e32 = norm;
-        float _e36 = flut_i0_minus_one_small(a_1);
-        return (_e32 * metal::exp(e - a_1)) * (1.0 + _e36);
+    float e = ((-2.0 * k_9) * _e12) * _e12;
+    if (a_4 <= 3.75) {
+        float _e31 = norm;
+        float _e33 = flut_exp(e - a_4);
+        float _e35 = flut_i0_minus_one_small(a_4);
+        return (_e31 * _e33) * (1.0 + _e35);
     }
-    float _e40 = norm;
-    float _e43 = flut_sqrt_x_i0e_large(a_1);
-    return ((_e40 * metal::exp(e)) * _e43) / metal::sqrt(a_1);
+    float _e39 = norm;
+    float _e40 = flut_exp(e);
+    float _e42 = flut_sqrt_x_i0e_large(a_4);
+    return ((_e39 * _e40) * _e42) / metal::sqrt(a_4);
 }
 
 uint naga_f2u32(float value) {
@@ -199,28 +294,28 @@ uint naga_f2u32(float value) {
 
 FlutCell flut_locate_x(
     FlutAxis g,
-    float x_8
+    float x_11
 ) {
     if (g.nodes < 2u) {
         return FlutCell {0u, 0.0};
     }
-    float s_1 = metal::clamp((x_8 - g.x0_) * g.scale, 0.0, static_cast<float>(g.nodes - 1u));
-    uint i = metal::min(naga_f2u32(s_1), g.nodes - 2u);
-    return FlutCell {i, metal::clamp(s_1 - static_cast<float>(i), 0.0, 1.0)};
+    float s_4 = metal::clamp((x_11 - g.x0_) * g.scale, 0.0, static_cast<float>(g.nodes - 1u));
+    uint i_4 = metal::min(naga_f2u32(s_4), g.nodes - 2u);
+    return FlutCell {i_4, metal::clamp(s_4 - static_cast<float>(i_4), 0.0, 1.0)};
 }
 
 FlutCell flut_locate(
     FlutAxis g_1,
     float v_1
 ) {
-    float x_9 = {};
+    float x_12 = {};
     float _e4 = flut_clamp(v_1, g_1.lo, g_1.hi);
-    x_9 = _e4;
+    x_12 = _e4;
     if (g_1.warp == 1u) {
         float _e9 = flut_sin(_e4);
-        x_9 = _e9;
+        x_12 = _e9;
     }
-    float _e10 = x_9;
+    float _e10 = x_12;
     FlutCell _e11 = flut_locate_x(g_1, _e10);
     return _e11;
 }
@@ -284,15 +379,15 @@ FlutCorners flut_corners(
                     uint _e41 = c.param.inner[_e39];
                     uint base = (_e41 * g_2.nodes) + _e31.i;
                     uint _e47 = k;
-                    float w_1 = c.w.inner[_e47];
+                    float w_2 = c.w.inner[_e47];
                     uint _e51 = k;
                     c.param.inner[_e51] = base;
                     uint _e54 = k;
-                    c.w.inner[_e54] = w_1 * (1.0 - _e31.t);
+                    c.w.inner[_e54] = w_2 * (1.0 - _e31.t);
                     uint _e61 = k;
                     c.param.inner[m + _e61] = base + 1u;
                     uint _e67 = k;
-                    c.w.inner[m + _e67] = w_1 * _e31.t;
+                    c.w.inner[m + _e67] = w_2 * _e31.t;
                     uint _e73 = k;
                     c.theta_i.inner[m + _e73] = 0u;
                 }
@@ -320,11 +415,11 @@ FlutCorners flut_corners(
         }
         {
             uint _e97 = k_1;
-            float w_2 = c.w.inner[_e97];
+            float w_3 = c.w.inner[_e97];
             uint _e101 = k_1;
             c.theta_i.inner[_e101] = _e89.i;
             uint _e105 = k_1;
-            c.w.inner[_e105] = w_2 * (1.0 - _e89.t);
+            c.w.inner[_e105] = w_3 * (1.0 - _e89.t);
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param.inner[_e116];
@@ -332,7 +427,7 @@ FlutCorners flut_corners(
             uint _e120 = k_1;
             c.theta_i.inner[m_1 + _e120] = _e89.i + 1u;
             uint _e127 = k_1;
-            c.w.inner[m_1 + _e127] = w_2 * _e89.t;
+            c.w.inner[m_1 + _e127] = w_3 * _e89.t;
         }
     }
     c.n = 2u * m_1;
@@ -369,8 +464,8 @@ FlutRecord flut_lobe_record(
         }
         {
             uint _e15 = k_2;
-            float w_3 = c_1.w.inner[_e15];
-            if (w_3 == 0.0) {
+            float w_4 = c_1.w.inner[_e15];
+            if (w_4 == 0.0) {
                 continue;
             }
             uint _e21 = flut_material.param_nodes;
@@ -378,8 +473,8 @@ FlutRecord flut_lobe_record(
             uint layer = (slot * _e21) + c_1.param.inner[_e24];
             uint _e28 = k_2;
             uint y_1 = c_1.theta_i.inner[_e28];
-            float w0_ = w_3 * (1.0 - phi.t);
-            float w1_ = w_3 * phi.t;
+            float w0_ = w_4 * (1.0 - phi.t);
+            float w1_ = w_4 * phi.t;
             metal::float4 a0_ = flut_table.read(metal::uint2(metal::uint2(phi.i, y_1)), layer, 0);
             metal::float4 a1_ = flut_table.read(metal::uint2(metal::uint2(phi.i + 1u, y_1)), layer, 0);
             metal::float4 _e48 = acc;
@@ -401,17 +496,17 @@ FlutRecord flut_lobe_record(
 metal::float3 flut_dense_value(
     uint slot_1,
     FlutCorners c_2,
-    FlutCell x_10,
+    FlutCell x_13,
     FlutCell phi_1,
     constant FlutMaterial& flut_material,
     metal::texture2d_array<float, metal::access::sample> flut_table
 ) {
     metal::float3 r = metal::float3(0.0);
     uint k_3 = 0u;
-    float w00_ = (1.0 - x_10.t) * (1.0 - phi_1.t);
-    float w01_ = (1.0 - x_10.t) * phi_1.t;
-    float w10_ = x_10.t * (1.0 - phi_1.t);
-    float w11_ = x_10.t * phi_1.t;
+    float w00_ = (1.0 - x_13.t) * (1.0 - phi_1.t);
+    float w01_ = (1.0 - x_13.t) * phi_1.t;
+    float w10_ = x_13.t * (1.0 - phi_1.t);
+    float w11_ = x_13.t * phi_1.t;
     uint2 loop_bound_4 = uint2(4294967295u);
     bool loop_init_4 = true;
     while(true) {
@@ -429,8 +524,8 @@ metal::float3 flut_dense_value(
         }
         {
             uint _e33 = k_3;
-            float w_4 = c_2.w.inner[_e33];
-            if (w_4 == 0.0) {
+            float w_5 = c_2.w.inner[_e33];
+            if (w_5 == 0.0) {
                 continue;
             }
             uint _e39 = flut_material.param_nodes;
@@ -438,16 +533,16 @@ metal::float3 flut_dense_value(
             uint _e48 = flut_material.theta_i.nodes;
             uint _e51 = k_3;
             uint layer_1 = (((slot_1 * _e39) + c_2.param.inner[_e42]) * _e48) + c_2.theta_i.inner[_e51];
-            metal::float4 _e59 = flut_table.read(metal::uint2(metal::uint2(phi_1.i, x_10.i)), layer_1, 0);
-            metal::float3 a_2 = _e59.xyz;
-            metal::float4 _e68 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_10.i)), layer_1, 0);
-            metal::float3 b = _e68.xyz;
-            metal::float4 _e77 = flut_table.read(metal::uint2(metal::uint2(phi_1.i, x_10.i + 1u)), layer_1, 0);
-            metal::float3 d = _e77.xyz;
-            metal::float4 _e88 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_10.i + 1u)), layer_1, 0);
+            metal::float4 _e59 = flut_table.read(metal::uint2(metal::uint2(phi_1.i, x_13.i)), layer_1, 0);
+            metal::float3 a_5 = _e59.xyz;
+            metal::float4 _e68 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_13.i)), layer_1, 0);
+            metal::float3 b_1 = _e68.xyz;
+            metal::float4 _e77 = flut_table.read(metal::uint2(metal::uint2(phi_1.i, x_13.i + 1u)), layer_1, 0);
+            metal::float3 d_5 = _e77.xyz;
+            metal::float4 _e88 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_13.i + 1u)), layer_1, 0);
             metal::float3 e_1 = _e88.xyz;
             metal::float3 _e90 = r;
-            r = _e90 + (w_4 * ((((w00_ * a_2) + (w01_ * b)) + (w10_ * d)) + (w11_ * e_1)));
+            r = _e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_1)));
         }
     }
     uint _e105 = flut_material.table_grey;
@@ -471,12 +566,12 @@ FlutEval flut_eval(
     metal::texture2d_array<float, metal::access::sample> flut_albedo
 ) {
     FlutEval out = {};
-    bool local = {};
     bool local_1 = {};
+    bool local_2 = {};
     float ti = {};
     float to = {};
-    bool local_2 = {};
-    FlutCell x_11 = FlutCell {0u, 0.0};
+    bool local_3 = {};
+    FlutCell x_14 = FlutCell {0u, 0.0};
     metal::float3 dropped = metal::float3(0.0);
     float kept_mean = 0.0;
     float total_weight = 0.0;
@@ -488,18 +583,18 @@ FlutEval flut_eval(
     bool _e6 = flut_is_finite(theta_i_in);
     if (_e6) {
         bool _e9 = flut_is_finite(theta_o_in);
-        local = _e9;
-    } else {
-        local = false;
-    }
-    bool _e11 = local;
-    if (_e11) {
-        bool _e14 = flut_is_finite(phi_in);
-        local_1 = _e14;
+        local_1 = _e9;
     } else {
         local_1 = false;
     }
-    bool _e16 = local_1;
+    bool _e11 = local_1;
+    if (_e11) {
+        bool _e14 = flut_is_finite(phi_in);
+        local_2 = _e14;
+    } else {
+        local_2 = false;
+    }
+    bool _e16 = local_2;
     if (!(_e16)) {
         FlutEval _e18 = out;
         return _e18;
@@ -509,11 +604,11 @@ FlutEval flut_eval(
     uint _e29 = flut_material.mirror;
     if (_e29 != 0u) {
         float _e34 = ti;
-        local_2 = _e34 < 0.0;
+        local_3 = _e34 < 0.0;
     } else {
-        local_2 = false;
+        local_3 = false;
     }
-    bool _e38 = local_2;
+    bool _e38 = local_3;
     if (_e38) {
         float _e39 = ti;
         ti = -(_e39);
@@ -532,7 +627,7 @@ FlutEval flut_eval(
         float _e63 = to;
         float _e64 = flut_sin(_e63);
         FlutCell _e65 = flut_locate_x(_e62, _e64);
-        x_11 = _e65;
+        x_14 = _e65;
     }
     float _e69 = flut_clamp(lod.blur, 0.0, 1000.0);
     float blur2_ = _e69 * _e69;
@@ -581,13 +676,13 @@ FlutEval flut_eval(
                     uint _e110 = s;
                     uint _e113 = flut_material.param_nodes;
                     uint _e116 = k_4;
-                    metal::float4 a_3 = flut_albedo.read(metal::uint2(metal::uint2(_e44.theta_i.inner[_e106], 0u)), (_e110 * _e113) + _e44.param.inner[_e116], 0);
+                    metal::float4 a_6 = flut_albedo.read(metal::uint2(metal::uint2(_e44.theta_i.inner[_e106], 0u)), (_e110 * _e113) + _e44.param.inner[_e116], 0);
                     metal::float3 _e121 = albedo;
                     uint _e124 = k_4;
-                    albedo = _e121 + (a_3.xyz * _e44.w.inner[_e124]);
+                    albedo = _e121 + (a_6.xyz * _e44.w.inner[_e124]);
                     float _e128 = weight;
                     uint _e131 = k_4;
-                    weight = _e128 + (a_3.w * _e44.w.inner[_e131]);
+                    weight = _e128 + (a_6.w * _e44.w.inner[_e131]);
                 }
             }
             float _e138 = total_weight;
@@ -602,7 +697,7 @@ FlutEval flut_eval(
             v_2 = metal::float3 {};
             if (dense) {
                 uint _e152 = s;
-                FlutCell _e153 = x_11;
+                FlutCell _e153 = x_14;
                 metal::float3 _e154 = flut_dense_value(_e152, _e44, _e153, _e50, flut_material, flut_table);
                 v_2 = _e154;
                 float _e155 = kept_mean;
@@ -651,57 +746,59 @@ metal::float3 flut_angles(
     metal::float3 wi,
     metal::float3 wo
 ) {
-    bool local_3 = {};
     bool local_4 = {};
     bool local_5 = {};
     bool local_6 = {};
     bool local_7 = {};
+    bool local_8 = {};
     float nu = metal::length(u_in);
     float ni = metal::length(wi);
     float no = metal::length(wo);
     if (nu > 0.0) {
-        local_3 = ni > 0.0;
-    } else {
-        local_3 = false;
-    }
-    bool _e13 = local_3;
-    if (_e13) {
-        local_4 = no > 0.0;
+        local_4 = ni > 0.0;
     } else {
         local_4 = false;
     }
-    bool _e19 = local_4;
-    if (_e19) {
-        bool _e22 = flut_is_finite(nu);
-        local_5 = _e22;
+    bool _e13 = local_4;
+    if (_e13) {
+        local_5 = no > 0.0;
     } else {
         local_5 = false;
     }
-    bool _e24 = local_5;
-    if (_e24) {
-        bool _e27 = flut_is_finite(ni);
-        local_6 = _e27;
+    bool _e19 = local_5;
+    if (_e19) {
+        bool _e22 = flut_is_finite(nu);
+        local_6 = _e22;
     } else {
         local_6 = false;
     }
-    bool _e29 = local_6;
-    if (_e29) {
-        bool _e32 = flut_is_finite(no);
-        local_7 = _e32;
+    bool _e24 = local_6;
+    if (_e24) {
+        bool _e27 = flut_is_finite(ni);
+        local_7 = _e27;
     } else {
         local_7 = false;
     }
-    bool _e34 = local_7;
+    bool _e29 = local_7;
+    if (_e29) {
+        bool _e32 = flut_is_finite(no);
+        local_8 = _e32;
+    } else {
+        local_8 = false;
+    }
+    bool _e34 = local_8;
     if (!(_e34)) {
         return metal::float3(as_type<float>(2143289344u), 0.0, 0.0);
     }
-    metal::float3 u_1 = u_in / metal::float3(nu);
-    float sin_i = metal::clamp(metal::dot(u_1, wi) / ni, -1.0, 1.0);
-    float sin_o = metal::clamp(metal::dot(u_1, wo) / no, -1.0, 1.0);
-    metal::float3 pi = wi - (u_1 * (sin_i * ni));
-    metal::float3 po = wo - (u_1 * (sin_o * no));
-    float phi_2 = metal::atan2(metal::dot(metal::cross(pi, po), u_1), metal::dot(pi, po));
-    return metal::float3(metal::asin(sin_i), metal::asin(sin_o), phi_2);
+    metal::float3 u_4 = u_in / metal::float3(nu);
+    float sin_i = metal::clamp(metal::dot(u_4, wi) / ni, -1.0, 1.0);
+    float sin_o = metal::clamp(metal::dot(u_4, wo) / no, -1.0, 1.0);
+    metal::float3 pi = wi - (u_4 * (sin_i * ni));
+    metal::float3 po = wo - (u_4 * (sin_o * no));
+    float phi_4 = metal::atan2(metal::dot(metal::cross(pi, po), u_4), metal::dot(pi, po));
+    float _e63 = flut_asin(sin_i);
+    float _e64 = flut_asin(sin_o);
+    return metal::float3(_e63, _e64, phi_4);
 }
 
 FlutEval flut_eval_world(
@@ -720,6 +817,800 @@ FlutEval flut_eval_world(
     return _e9;
 }
 
+float flut_pdf(
+    float theta_i_2,
+    float theta_o_1,
+    float phi_2,
+    metal::float3 params_3,
+    FlutLod lod_2,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_table,
+    metal::texture2d_array<float, metal::access::sample> flut_sigma,
+    metal::texture2d_array<float, metal::access::sample> flut_albedo
+) {
+    FlutEval _e5 = flut_eval(theta_i_2, theta_o_1, phi_2, params_3, lod_2, flut_material, flut_table, flut_sigma, flut_albedo);
+    return _e5.pdf;
+}
+
+float flut_mean(
+    metal::float4 t,
+    constant FlutMaterial& flut_material
+) {
+    bool local_9 = {};
+    uint _e3 = flut_material.grey;
+    if (!((_e3 != 0u))) {
+        uint _e11 = flut_material.table_grey;
+        local_9 = _e11 != 0u;
+    } else {
+        local_9 = true;
+    }
+    bool _e15 = local_9;
+    if (_e15) {
+        return t.x;
+    }
+    return ((t.x + t.y) + t.z) * 0.33333334;
+}
+
+float flut_dist_cum(
+    FlutDist d,
+    uint j,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf,
+    metal::texture2d_array<float, metal::access::sample> flut_xcdf
+) {
+    if (d.kind == 1u) {
+        metal::float4 _e10 = flut_xcdf.read(metal::uint2(metal::uint2(j, 0u)), d.layer, 0);
+        return _e10.x;
+    }
+    metal::float4 _e17 = flut_cdf.read(metal::uint2(metal::uint2(j, d.row)), d.layer, 0);
+    float a_7 = _e17.x;
+    if (d.kind == 0u) {
+        return a_7;
+    }
+    metal::float4 _e29 = flut_cdf.read(metal::uint2(metal::uint2(j, d.row + 1u)), d.layer, 0);
+    float b_2 = _e29.x;
+    return ((1.0 - d.t) * a_7) + (d.t * b_2);
+}
+
+float flut_dist_f(
+    FlutDist d_1,
+    uint j_1,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_table,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf
+) {
+    if (d_1.kind == 1u) {
+        uint _e9 = flut_material.phi.nodes;
+        metal::float4 _e15 = flut_cdf.read(metal::uint2(metal::uint2(_e9 - 1u, j_1)), d_1.layer, 0);
+        return _e15.x;
+    }
+    metal::float4 _e22 = flut_table.read(metal::uint2(metal::uint2(j_1, d_1.row)), d_1.layer, 0);
+    float _e23 = flut_mean(_e22, flut_material);
+    if (d_1.kind == 0u) {
+        return _e23;
+    }
+    metal::float4 _e34 = flut_table.read(metal::uint2(metal::uint2(j_1, d_1.row + 1u)), d_1.layer, 0);
+    float _e35 = flut_mean(_e34, flut_material);
+    return ((1.0 - d_1.t) * _e23) + (d_1.t * _e35);
+}
+
+uint naga_div(uint lhs, uint rhs) {
+    return lhs / metal::select(rhs, 1u, rhs == 0u);
+}
+
+FlutCell flut_search(
+    FlutDist d_2,
+    float goal,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf,
+    metal::texture2d_array<float, metal::access::sample> flut_xcdf
+) {
+    uint lo_1 = 0u;
+    uint hi_1 = {};
+    uint i = {};
+    bool local_10 = {};
+    float u_1 = 0.5;
+    hi_1 = d_2.n - 1u;
+    uint2 loop_bound_7 = uint2(4294967295u);
+    while(true) {
+        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        uint _e8 = hi_1;
+        uint _e9 = lo_1;
+        if ((_e8 - _e9) > 1u) {
+        } else {
+            break;
+        }
+        {
+            uint _e13 = lo_1;
+            uint _e14 = hi_1;
+            uint mid = naga_div(_e13 + _e14, 2u);
+            float _e18 = flut_dist_cum(d_2, mid, flut_cdf, flut_xcdf);
+            if (_e18 <= goal) {
+                lo_1 = mid;
+            } else {
+                hi_1 = mid;
+            }
+        }
+    }
+    uint _e20 = lo_1;
+    i = _e20;
+    uint2 loop_bound_8 = uint2(4294967295u);
+    while(true) {
+        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        uint _e22 = i;
+        if (_e22 > 0u) {
+            uint _e27 = i;
+            float _e30 = flut_dist_cum(d_2, _e27 + 1u, flut_cdf, flut_xcdf);
+            uint _e31 = i;
+            float _e32 = flut_dist_cum(d_2, _e31, flut_cdf, flut_xcdf);
+            local_10 = _e30 <= _e32;
+        } else {
+            local_10 = false;
+        }
+        bool _e35 = local_10;
+        if (_e35) {
+        } else {
+            break;
+        }
+        {
+            uint _e36 = i;
+            i = _e36 - 1u;
+        }
+    }
+    uint _e39 = i;
+    float _e40 = flut_dist_cum(d_2, _e39, flut_cdf, flut_xcdf);
+    uint _e41 = i;
+    float _e44 = flut_dist_cum(d_2, _e41 + 1u, flut_cdf, flut_xcdf);
+    if (_e44 > _e40) {
+        float _e53 = flut_clamp((goal - _e40) / (_e44 - _e40), 0.0, 1.0);
+        u_1 = _e53;
+    }
+    uint _e54 = i;
+    float _e55 = u_1;
+    return FlutCell {_e54, _e55};
+}
+
+float flut_linear_sample(
+    float a_1,
+    float b,
+    float u_2
+) {
+    bool local_11 = {};
+    if (!((a_1 == b))) {
+        local_11 = !(((a_1 + b) > 0.0));
+    } else {
+        local_11 = true;
+    }
+    bool _e12 = local_11;
+    if (_e12) {
+        return u_2;
+    }
+    float d_6 = a_1 + metal::sqrt(metal::max(((a_1 * a_1) * (1.0 - u_2)) + ((b * b) * u_2), 0.0));
+    if (!((d_6 > 0.0))) {
+        return u_2;
+    }
+    float _e32 = flut_clamp((u_2 * (a_1 + b)) / d_6, 0.0, 1.0);
+    return _e32;
+}
+
+float flut_dist_sample(
+    FlutDist d_3,
+    float u_3,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_table,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf,
+    metal::texture2d_array<float, metal::access::sample> flut_xcdf
+) {
+    float _e5 = flut_dist_cum(d_3, d_3.n - 1u, flut_cdf, flut_xcdf);
+    FlutCell _e7 = flut_search(d_3, u_3 * _e5, flut_cdf, flut_xcdf);
+    float _e9 = flut_dist_f(d_3, _e7.i, flut_material, flut_table, flut_cdf);
+    float _e13 = flut_dist_f(d_3, _e7.i + 1u, flut_material, flut_table, flut_cdf);
+    float _e15 = flut_linear_sample(_e9, _e13, _e7.t);
+    return (static_cast<float>(_e7.i) + _e15) * d_3.h;
+}
+
+float flut_log1p(
+    float x_15
+) {
+    if (metal::abs(x_15) <= 0.5) {
+        float z_1 = x_15 / (2.0 + x_15);
+        float z2_ = z_1 * z_1;
+        return (2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158))))))))))))))))));
+    }
+    return metal::log(1.0 + x_15);
+}
+
+float flut_sample_cone(
+    float theta_c_in,
+    float v_in,
+    float u1_in,
+    float u2_
+) {
+    float d_4 = {};
+    float sign = -1.0;
+    float _e6 = flut_clamp(v_in, FLUT_V_MIN, FLUT_V_MAX);
+    float _e9 = flut_clamp(u1_in, 0.0, 1.0);
+    float _e15 = flut_one_minus_exp_neg(2.0 / _e6);
+    float _e17 = flut_log1p(-((1.0 - _e9)) * _e15);
+    float _e22 = flut_clamp(-(_e6) * _e17, 0.0, 2.0);
+    float sin_psi = metal::sqrt(metal::max(_e22 * (2.0 - _e22), 0.0));
+    float _e31 = flut_clamp(theta_c_in, -1.5707964, FLUT_HALF_PI);
+    float _e32 = flut_sin(_e31);
+    float _e33 = flut_cos(_e31);
+    float _e38 = flut_clamp(u2_, 0.0, 1.0);
+    float _e41 = flut_sin(FLUT_HALF_PI - (FLUT_PI * _e38));
+    float t_4 = (sin_psi * _e41) * metal::max(_e33, 0.0);
+    float _e50 = flut_sin(0.7853982 - (0.5 * _e31));
+    float _e55 = flut_sin(0.7853982 + (0.5 * _e31));
+    float to_north = (((2.0 * _e50) * _e50) + (_e22 * _e32)) - t_4;
+    float to_south = (((2.0 * _e55) * _e55) - (_e22 * _e32)) + t_4;
+    d_4 = to_south;
+    if (to_north <= to_south) {
+        d_4 = to_north;
+        sign = 1.0;
+    }
+    float _e73 = d_4;
+    float _e76 = flut_clamp(_e73, 0.0, 1.0);
+    float half_ = metal::sqrt(metal::max(0.5 * _e76, 0.0));
+    float _e82 = sign;
+    float _e84 = flut_asin(half_);
+    return _e82 * (FLUT_HALF_PI - (2.0 * _e84));
+}
+
+uint flut_node_layer(
+    uint s_1,
+    FlutCorners c_3,
+    uint k_5,
+    constant FlutMaterial& flut_material
+) {
+    uint _e5 = flut_material.param_nodes;
+    uint layer_2 = (s_1 * _e5) + c_3.param.inner[k_5];
+    uint _e12 = flut_material.representation;
+    if (_e12 == 1u) {
+        uint _e18 = flut_material.theta_i.nodes;
+        return (layer_2 * _e18) + c_3.theta_i.inner[k_5];
+    }
+    return layer_2;
+}
+
+float flut_node_weight(
+    uint s_2,
+    FlutCorners c_4,
+    uint k_6,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_albedo
+) {
+    uint _e10 = flut_material.param_nodes;
+    metal::float4 _e16 = flut_albedo.read(metal::uint2(metal::uint2(c_4.theta_i.inner[k_6], 0u)), (s_2 * _e10) + c_4.param.inner[k_6], 0);
+    return _e16.w;
+}
+
+float flut_rescaled(
+    float offset,
+    float w
+) {
+    float _e5 = flut_clamp(offset / w, FLUT_U_LO, FLUT_U_HI);
+    return _e5;
+}
+
+FlutSample flut_sample(
+    float theta_i_in_1,
+    metal::float3 params_4,
+    metal::float3 u_in_1,
+    FlutLod lod_3,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_table,
+    metal::texture2d_array<float, metal::access::sample> flut_sigma,
+    metal::texture2d_array<float, metal::access::sample> flut_albedo,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf,
+    metal::texture2d_array<float, metal::access::sample> flut_xcdf
+) {
+    FlutSample out_1 = {};
+    bool local_12 = {};
+    bool local_13 = {};
+    bool local_14 = {};
+    float ti_1 = {};
+    bool local_15 = {};
+    FlutMixture mix = {};
+    uint n = 0u;
+    float dropped_1 = 0.0;
+    uint s_3 = 0u;
+    float sw = {};
+    uint k_7 = {};
+    uint k_8 = {};
+    uint i_1 = 1u;
+    uint j_2 = {};
+    bool local_16 = {};
+    float all = 0.0;
+    uint i_2 = 0u;
+    float acc_1 = 0.0;
+    uint chosen = {};
+    float ur = {};
+    uint i_3 = 0u;
+    bool local_17 = {};
+    float to_1 = 0.0;
+    float phi_3 = 0.0;
+    float phi_abs = 0.0;
+    float sign_u = {};
+    float u_rad = {};
+    bool local_18 = {};
+    out_1.valid = false;
+    bool _e7 = flut_is_finite(theta_i_in_1);
+    if (_e7) {
+        bool _e11 = flut_is_finite(u_in_1.x);
+        local_12 = _e11;
+    } else {
+        local_12 = false;
+    }
+    bool _e13 = local_12;
+    if (_e13) {
+        bool _e17 = flut_is_finite(u_in_1.y);
+        local_13 = _e17;
+    } else {
+        local_13 = false;
+    }
+    bool _e19 = local_13;
+    if (_e19) {
+        bool _e23 = flut_is_finite(u_in_1.z);
+        local_14 = _e23;
+    } else {
+        local_14 = false;
+    }
+    bool _e25 = local_14;
+    if (!(_e25)) {
+        FlutSample _e27 = out_1;
+        return _e27;
+    }
+    float _e31 = flut_clamp(u_in_1.x, FLUT_U_LO, FLUT_U_HI);
+    float _e35 = flut_clamp(u_in_1.y, FLUT_U_LO, FLUT_U_HI);
+    float _e39 = flut_clamp(u_in_1.z, FLUT_U_LO, FLUT_U_HI);
+    metal::float3 u_5 = metal::float3(_e31, _e35, _e39);
+    ti_1 = metal::clamp(theta_i_in_1, -1.5707964, FLUT_HALF_PI);
+    uint _e47 = flut_material.mirror;
+    if (_e47 != 0u) {
+        float _e52 = ti_1;
+        local_15 = _e52 < 0.0;
+    } else {
+        local_15 = false;
+    }
+    bool flip = local_15;
+    if (flip) {
+        float _e57 = ti_1;
+        ti_1 = -(_e57);
+    }
+    float _e59 = ti_1;
+    FlutCorners _e60 = flut_corners(params_4, _e59, flut_material);
+    uint2 loop_bound_9 = uint2(4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (metal::all(loop_bound_9 == uint2(0u))) { break; }
+        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e138 = s_3;
+            s_3 = _e138 + 1u;
+        }
+        loop_init_7 = false;
+        uint _e68 = s_3;
+        uint _e71 = flut_material.n_slots;
+        if (_e68 < _e71) {
+        } else {
+            break;
+        }
+        {
+            uint _e77 = s_3;
+            uint _e79 = flut_material.slot_lobe[_e77];
+            if ((lod_3.lobe_mask & (1u << _e79)) == 0u) {
+                sw = 0.0;
+                k_7 = 0u;
+                uint2 loop_bound_10 = uint2(4294967295u);
+                bool loop_init_8 = true;
+                while(true) {
+                    if (metal::all(loop_bound_10 == uint2(0u))) { break; }
+                    loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+                    if (!loop_init_8) {
+                        uint _e101 = k_7;
+                        k_7 = _e101 + 1u;
+                    }
+                    loop_init_8 = false;
+                    uint _e88 = k_7;
+                    if (_e88 < _e60.n) {
+                    } else {
+                        break;
+                    }
+                    {
+                        float _e91 = sw;
+                        uint _e92 = s_3;
+                        uint _e93 = k_7;
+                        float _e94 = flut_node_weight(_e92, _e60, _e93, flut_material, flut_albedo);
+                        uint _e96 = k_7;
+                        sw = _e91 + (_e94 * _e60.w.inner[_e96]);
+                    }
+                }
+                float _e103 = dropped_1;
+                float _e104 = sw;
+                dropped_1 = _e103 + _e104;
+                continue;
+            }
+            k_8 = 0u;
+            uint2 loop_bound_11 = uint2(4294967295u);
+            bool loop_init_9 = true;
+            while(true) {
+                if (metal::all(loop_bound_11 == uint2(0u))) { break; }
+                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+                if (!loop_init_9) {
+                    uint _e135 = k_8;
+                    k_8 = _e135 + 1u;
+                }
+                loop_init_9 = false;
+                uint _e108 = k_8;
+                if (_e108 < _e60.n) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e112 = k_8;
+                    uint _e114 = s_3;
+                    uint _e115 = k_8;
+                    float _e116 = flut_node_weight(_e114, _e60, _e115, flut_material, flut_albedo);
+                    float wk = _e60.w.inner[_e112] * _e116;
+                    if (wk > 0.0) {
+                        uint _e121 = n;
+                        mix.w.inner[_e121] = wk;
+                        uint _e124 = n;
+                        uint _e126 = s_3;
+                        uint _e129 = k_8;
+                        mix.id.inner[_e124] = (_e126 << 8u) | _e129;
+                        uint _e132 = n;
+                        n = _e132 + 1u;
+                    }
+                }
+            }
+        }
+    }
+    float _e140 = dropped_1;
+    if (_e140 > 0.0) {
+        uint _e144 = n;
+        float _e146 = dropped_1;
+        mix.w.inner[_e144] = _e146;
+        uint _e148 = n;
+        mix.id.inner[_e148] = 65535u;
+        uint _e152 = n;
+        n = _e152 + 1u;
+    }
+    uint _e154 = n;
+    if (_e154 == 0u) {
+        FlutSample _e157 = out_1;
+        return _e157;
+    }
+    uint2 loop_bound_12 = uint2(4294967295u);
+    bool loop_init_10 = true;
+    while(true) {
+        if (metal::all(loop_bound_12 == uint2(0u))) { break; }
+        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+        if (!loop_init_10) {
+            uint _e215 = i_1;
+            i_1 = _e215 + 1u;
+        }
+        loop_init_10 = false;
+        uint _e160 = i_1;
+        uint _e161 = n;
+        if (_e160 < _e161) {
+        } else {
+            break;
+        }
+        {
+            uint _e164 = i_1;
+            float wi_3 = mix.w.inner[_e164];
+            uint _e168 = i_1;
+            uint ii = mix.id.inner[_e168];
+            uint _e171 = i_1;
+            j_2 = _e171;
+            uint2 loop_bound_13 = uint2(4294967295u);
+            while(true) {
+                if (metal::all(loop_bound_13 == uint2(0u))) { break; }
+                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                uint _e173 = j_2;
+                if (_e173 > 0u) {
+                    uint _e179 = j_2;
+                    float _e183 = mix.w.inner[_e179 - 1u];
+                    local_16 = _e183 > wi_3;
+                } else {
+                    local_16 = false;
+                }
+                bool _e186 = local_16;
+                if (_e186) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e188 = j_2;
+                    uint _e191 = j_2;
+                    float _e195 = mix.w.inner[_e191 - 1u];
+                    mix.w.inner[_e188] = _e195;
+                    uint _e197 = j_2;
+                    uint _e200 = j_2;
+                    uint _e204 = mix.id.inner[_e200 - 1u];
+                    mix.id.inner[_e197] = _e204;
+                    uint _e206 = j_2;
+                    j_2 = _e206 - 1u;
+                }
+            }
+            uint _e209 = j_2;
+            mix.w.inner[_e209] = wi_3;
+            uint _e212 = j_2;
+            mix.id.inner[_e212] = ii;
+        }
+    }
+    uint2 loop_bound_14 = uint2(4294967295u);
+    bool loop_init_11 = true;
+    while(true) {
+        if (metal::all(loop_bound_14 == uint2(0u))) { break; }
+        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+        if (!loop_init_11) {
+            uint _e231 = i_2;
+            i_2 = _e231 + 1u;
+        }
+        loop_init_11 = false;
+        uint _e221 = i_2;
+        uint _e222 = n;
+        if (_e221 < _e222) {
+        } else {
+            break;
+        }
+        {
+            float _e224 = all;
+            uint _e226 = i_2;
+            float _e228 = mix.w.inner[_e226];
+            all = _e224 + _e228;
+        }
+    }
+    float _e234 = all;
+    float goal_1 = u_5.x * _e234;
+    uint _e239 = n;
+    uint _e243 = mix.id.inner[_e239 - 1u];
+    chosen = _e243;
+    float _e245 = acc_1;
+    uint _e248 = n;
+    float _e252 = mix.w.inner[_e248 - 1u];
+    float _e253 = flut_rescaled(goal_1 - _e245, _e252);
+    ur = _e253;
+    uint2 loop_bound_15 = uint2(4294967295u);
+    bool loop_init_12 = true;
+    while(true) {
+        if (metal::all(loop_bound_15 == uint2(0u))) { break; }
+        loop_bound_15 -= uint2(loop_bound_15.y == 0u, 1u);
+        if (!loop_init_12) {
+            uint _e295 = i_3;
+            i_3 = _e295 + 1u;
+        }
+        loop_init_12 = false;
+        uint _e257 = i_3;
+        uint _e258 = n;
+        if (_e257 < _e258) {
+        } else {
+            break;
+        }
+        {
+            float _e260 = acc_1;
+            uint _e262 = i_3;
+            float _e264 = mix.w.inner[_e262];
+            if (!((goal_1 < (_e260 + _e264)))) {
+                uint _e270 = i_3;
+                uint _e273 = n;
+                local_17 = (_e270 + 1u) == _e273;
+            } else {
+                local_17 = true;
+            }
+            bool _e276 = local_17;
+            if (_e276) {
+                uint _e278 = i_3;
+                uint _e280 = mix.id.inner[_e278];
+                chosen = _e280;
+                float _e281 = acc_1;
+                uint _e284 = i_3;
+                float _e286 = mix.w.inner[_e284];
+                float _e287 = flut_rescaled(goal_1 - _e281, _e286);
+                ur = _e287;
+                break;
+            }
+            float _e288 = acc_1;
+            uint _e290 = i_3;
+            float _e292 = mix.w.inner[_e290];
+            acc_1 = _e288 + _e292;
+        }
+    }
+    uint _e297 = chosen;
+    bool found = _e297 != 65535u;
+    uint _e300 = chosen;
+    uint cs = _e300 >> 8u;
+    uint _e303 = chosen;
+    uint ck = _e303 & 255u;
+    if (!(found)) {
+        float _e316 = flut_asin((2.0 * u_5.y) - 1.0);
+        to_1 = _e316;
+        phi_3 = FLUT_PI * ((2.0 * u_5.z) - 1.0);
+        out_1.lobe = 4u;
+    } else {
+        uint _e326 = flut_node_layer(cs, _e60, ck, flut_material);
+        sign_u = u_5.z;
+        uint _e333 = flut_material.representation;
+        if (_e333 == 1u) {
+            uint nx = flut_material.theta_o.nodes;
+            float _e345 = flut_material.theta_o.step;
+            FlutDist marginal = FlutDist {1u, _e326, 0u, 0.0, nx, _e345};
+            float _e348 = ur;
+            float _e351 = flut_dist_cum(marginal, nx - 1u, flut_cdf, flut_xcdf);
+            FlutCell _e353 = flut_search(marginal, _e348 * _e351, flut_cdf, flut_xcdf);
+            float _e355 = flut_dist_f(marginal, _e353.i, flut_material, flut_table, flut_cdf);
+            float _e359 = flut_dist_f(marginal, _e353.i + 1u, flut_material, flut_table, flut_cdf);
+            float _e361 = flut_linear_sample(_e355, _e359, _e353.t);
+            float _e365 = flut_material.theta_o.x0_;
+            float _e372 = flut_material.theta_o.step;
+            float x_16 = _e365 + ((static_cast<float>(_e353.i) + _e361) * _e372);
+            uint _e380 = flut_material.phi.nodes;
+            float _e384 = flut_material.phi.step;
+            FlutDist row = FlutDist {2u, _e326, _e353.i, _e361, _e380, _e384};
+            float _e387 = flut_dist_sample(row, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
+            float _e390 = flut_clamp(_e387, 0.0, FLUT_PI);
+            phi_abs = _e390;
+            float _e393 = flut_clamp(x_16, -1.0, 1.0);
+            float _e394 = flut_asin(_e393);
+            to_1 = _e394;
+        } else {
+            uint _e401 = flut_material.phi.nodes;
+            float _e405 = flut_material.phi.step;
+            FlutDist row_1 = FlutDist {0u, _e326, _e60.theta_i.inner[ck], 0.0, _e401, _e405};
+            float _e409 = flut_dist_sample(row_1, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
+            float _e412 = flut_clamp(_e409, 0.0, FLUT_PI);
+            phi_abs = _e412;
+            FlutAxis _e415 = flut_material.phi;
+            float _e416 = phi_abs;
+            FlutCell _e417 = flut_locate(_e415, _e416);
+            float _e418 = ti_1;
+            FlutRecord _e419 = flut_lobe_record(cs, _e60, _e417, _e418, flut_material, flut_table, flut_sigma);
+            float _e423 = flut_clamp(lod_3.blur, 0.0, 1000.0);
+            float _e424 = ur;
+            u_rad = (2.0 * _e424) - 1.0;
+            float _e430 = ur;
+            if (_e430 < 0.5) {
+                float _e433 = ur;
+                u_rad = 2.0 * _e433;
+            }
+            float _e442 = u_rad;
+            float _e444 = flut_sample_cone(_e419.theta_cone, (_e419.sigma * _e419.sigma) + (_e423 * _e423), _e442, u_5.z);
+            to_1 = _e444;
+            float _e445 = ur;
+            sign_u = _e445;
+        }
+        float _e446 = phi_abs;
+        phi_3 = _e446;
+        float _e447 = sign_u;
+        if (_e447 < 0.5) {
+            float _e450 = phi_abs;
+            phi_3 = -(_e450);
+        }
+        uint _e456 = flut_material.slot_lobe[cs];
+        out_1.lobe = _e456;
+    }
+    if (flip) {
+        float _e457 = to_1;
+        to_1 = -(_e457);
+    }
+    float _e459 = to_1;
+    float _e460 = phi_3;
+    FlutEval _e461 = flut_eval(theta_i_in_1, _e459, _e460, params_4, lod_3, flut_material, flut_table, flut_sigma, flut_albedo);
+    if (!(!((_e461.pdf > 0.0)))) {
+        bool _e470 = flut_is_finite(_e461.pdf);
+        local_18 = !(_e470);
+    } else {
+        local_18 = true;
+    }
+    bool _e473 = local_18;
+    if (_e473) {
+        FlutSample _e474 = out_1;
+        return _e474;
+    }
+    out_1.valid = true;
+    float _e478 = to_1;
+    out_1.theta_o = _e478;
+    float _e480 = phi_3;
+    float _e481 = flut_wrap_angle(_e480);
+    out_1.phi = _e481;
+    out_1.pdf = _e461.pdf;
+    out_1.value = _e461.total;
+    out_1.weight = _e461.total * (1.0 / _e461.pdf);
+    FlutSample _e492 = out_1;
+    return _e492;
+}
+
+FlutWorldSample flut_sample_world(
+    metal::float3 u_in_2,
+    metal::float3 wi_2,
+    metal::float3 params_5,
+    metal::float3 rnd,
+    FlutLod lod_4,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_table,
+    metal::texture2d_array<float, metal::access::sample> flut_sigma,
+    metal::texture2d_array<float, metal::access::sample> flut_albedo,
+    metal::texture2d_array<float, metal::access::sample> flut_cdf,
+    metal::texture2d_array<float, metal::access::sample> flut_xcdf
+) {
+    FlutWorldSample out_2 = {};
+    bool local_19 = {};
+    bool local_20 = {};
+    bool local_21 = {};
+    metal::float3 a_2 = {};
+    metal::float3 t_1 = metal::float3(0.0, 1.0, 0.0);
+    out_2.sample.valid = false;
+    float nu_1 = metal::length(u_in_2);
+    float ni_1 = metal::length(wi_2);
+    if (nu_1 > 0.0) {
+        local_19 = ni_1 > 0.0;
+    } else {
+        local_19 = false;
+    }
+    bool _e18 = local_19;
+    if (_e18) {
+        bool _e21 = flut_is_finite(nu_1);
+        local_20 = _e21;
+    } else {
+        local_20 = false;
+    }
+    bool _e23 = local_20;
+    if (_e23) {
+        bool _e26 = flut_is_finite(ni_1);
+        local_21 = _e26;
+    } else {
+        local_21 = false;
+    }
+    bool _e28 = local_21;
+    if (!(_e28)) {
+        FlutWorldSample _e30 = out_2;
+        return _e30;
+    }
+    metal::float3 uu = u_in_2 / metal::float3(nu_1);
+    float sin_i_1 = metal::clamp(metal::dot(uu, wi_2) / ni_1, -1.0, 1.0);
+    a_2 = wi_2 - (uu * (sin_i_1 * ni_1));
+    metal::float3 _e42 = a_2;
+    float na = metal::length(_e42);
+    if (na > (0.000000000001 * ni_1)) {
+        metal::float3 _e47 = a_2;
+        a_2 = _e47 / metal::float3(na);
+    } else {
+        if (metal::abs(uu.x) < 0.9) {
+            t_1 = metal::float3(1.0, 0.0, 0.0);
+        }
+        metal::float3 _e63 = t_1;
+        metal::float3 _e64 = t_1;
+        a_2 = metal::normalize(_e63 - (uu * metal::dot(_e64, uu)));
+    }
+    metal::float3 _e69 = a_2;
+    metal::float3 b_3 = metal::cross(uu, _e69);
+    float _e72 = flut_asin(sin_i_1);
+    FlutSample _e73 = flut_sample(_e72, params_5, rnd, lod_4, flut_material, flut_table, flut_sigma, flut_albedo, flut_cdf, flut_xcdf);
+    out_2.sample = _e73;
+    bool _e76 = out_2.sample.valid;
+    if (!(_e76)) {
+        FlutWorldSample _e78 = out_2;
+        return _e78;
+    }
+    float _e81 = out_2.sample.theta_o;
+    float _e82 = flut_sin(_e81);
+    float _e85 = out_2.sample.theta_o;
+    float _e86 = flut_cos(_e85);
+    float _e89 = out_2.sample.phi;
+    float h = 0.5 * _e89;
+    float _e92 = flut_sin(h);
+    float _e93 = flut_cos(h);
+    float sp = (2.0 * _e92) * _e93;
+    float cp = (_e93 * _e93) - (_e92 * _e92);
+    metal::float3 _e101 = a_2;
+    out_2.wo = (_e86 * ((cp * _e101) + (sp * b_3))) + (_e82 * uu);
+    FlutWorldSample _e108 = out_2;
+    return _e108;
+}
+
 struct flut_eval_allInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void flut_eval_all(
@@ -729,8 +1620,8 @@ struct flut_eval_allInput {
 , metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_12 const& flut_points [[user(fake0)]]
-, device type_13& flut_results [[user(fake0)]]
+, device type_14 const& flut_points [[user(fake0)]]
+, device type_15& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint l = 0u;
@@ -738,21 +1629,21 @@ struct flut_eval_allInput {
     if (id.x >= _e4) {
         return;
     }
-    FlutPoint p = flut_points[id.x];
+    FlutPoint p_1 = flut_points[id.x];
     uint _e17 = flut_harness.lobe_mask;
     float _e20 = flut_harness.blur;
-    FlutEval _e22 = flut_eval(p.theta_i, p.theta_o, p.phi, p.params.xyz, FlutLod {_e17, _e20}, flut_material, flut_table, flut_sigma, flut_albedo);
+    FlutEval _e22 = flut_eval(p_1.theta_i, p_1.theta_o, p_1.phi, p_1.params.xyz, FlutLod {_e17, _e20}, flut_material, flut_table, flut_sigma, flut_albedo);
     uint o = 6u * id.x;
-    uint2 loop_bound_7 = uint2(4294967295u);
-    bool loop_init_7 = true;
+    uint2 loop_bound_16 = uint2(4294967295u);
+    bool loop_init_13 = true;
     while(true) {
-        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
-        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-        if (!loop_init_7) {
+        if (metal::all(loop_bound_16 == uint2(0u))) { break; }
+        loop_bound_16 -= uint2(loop_bound_16.y == 0u, 1u);
+        if (!loop_init_13) {
             uint _e41 = l;
             l = _e41 + 1u;
         }
-        loop_init_7 = false;
+        loop_init_13 = false;
         uint _e28 = l;
         if (_e28 < 4u) {
         } else {
@@ -779,18 +1670,80 @@ struct flut_eval_totalInput {
 , metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_12 const& flut_points [[user(fake0)]]
-, device type_13& flut_results [[user(fake0)]]
+, device type_14 const& flut_points [[user(fake0)]]
+, device type_15& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint _e4 = flut_harness.count;
     if (id_1.x >= _e4) {
         return;
     }
-    FlutPoint p_1 = flut_points[id_1.x];
+    FlutPoint p_2 = flut_points[id_1.x];
     uint _e17 = flut_harness.lobe_mask;
     float _e20 = flut_harness.blur;
-    FlutEval _e22 = flut_eval(p_1.theta_i, p_1.theta_o, p_1.phi, p_1.params.xyz, FlutLod {_e17, _e20}, flut_material, flut_table, flut_sigma, flut_albedo);
+    FlutEval _e22 = flut_eval(p_2.theta_i, p_2.theta_o, p_2.phi, p_2.params.xyz, FlutLod {_e17, _e20}, flut_material, flut_table, flut_sigma, flut_albedo);
     flut_results[id_1.x] = metal::float4(_e22.total, _e22.pdf);
+    return;
+}
+
+
+struct flut_sample_allInput {
+};
+[[max_total_threads_per_threadgroup(64)]] kernel void flut_sample_all(
+  metal::uint3 id_2 [[thread_position_in_grid]]
+, constant FlutMaterial& flut_material [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_table [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_cdf [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_xcdf [[user(fake0)]]
+, constant FlutHarness& flut_harness [[user(fake0)]]
+, device type_14 const& flut_points [[user(fake0)]]
+, device type_15& flut_results [[user(fake0)]]
+, constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
+) {
+    uint _e4 = flut_harness.count;
+    if (id_2.x >= _e4) {
+        return;
+    }
+    FlutPoint p_3 = flut_points[id_2.x];
+    uint _e19 = flut_harness.lobe_mask;
+    float _e22 = flut_harness.blur;
+    FlutSample _e24 = flut_sample(p_3.theta_i, p_3.params.xyz, metal::float3(p_3.theta_o, p_3.phi, p_3.reserved), FlutLod {_e19, _e22}, flut_material, flut_table, flut_sigma, flut_albedo, flut_cdf, flut_xcdf);
+    uint o_1 = 3u * id_2.x;
+    flut_results[o_1] = metal::float4(_e24.theta_o, _e24.phi, _e24.pdf, static_cast<float>(_e24.lobe));
+    flut_results[o_1 + 1u] = metal::float4(_e24.value, _e24.valid ? 1.0 : 0.0);
+    flut_results[o_1 + 2u] = metal::float4(_e24.weight, 0.0);
+    return;
+}
+
+
+struct flut_sample_world_allInput {
+};
+[[max_total_threads_per_threadgroup(64)]] kernel void flut_sample_world_all(
+  metal::uint3 id_3 [[thread_position_in_grid]]
+, constant FlutMaterial& flut_material [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_table [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_cdf [[user(fake0)]]
+, metal::texture2d_array<float, metal::access::sample> flut_xcdf [[user(fake0)]]
+, constant FlutHarness& flut_harness [[user(fake0)]]
+, device type_14 const& flut_points [[user(fake0)]]
+, device type_15& flut_results [[user(fake0)]]
+, constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
+) {
+    uint _e4 = flut_harness.count;
+    if (id_3.x >= _e4) {
+        return;
+    }
+    FlutPoint p_4 = flut_points[id_3.x];
+    uint _e24 = flut_harness.lobe_mask;
+    float _e27 = flut_harness.blur;
+    FlutWorldSample _e29 = flut_sample_world(metal::float3(0.0, 0.0, 1.0), p_4.params.xyz, metal::float3(0.0), metal::float3(p_4.theta_o, p_4.phi, p_4.reserved), FlutLod {_e24, _e27}, flut_material, flut_table, flut_sigma, flut_albedo, flut_cdf, flut_xcdf);
+    uint o_2 = 3u * id_3.x;
+    flut_results[o_2] = metal::float4(_e29.wo, _e29.sample.pdf);
+    flut_results[o_2 + 1u] = metal::float4(_e29.sample.weight, _e29.sample.valid ? 1.0 : 0.0);
+    flut_results[o_2 + 2u] = metal::float4(_e29.sample.theta_o, _e29.sample.phi, 0.0, 0.0);
     return;
 }

@@ -45,17 +45,12 @@ pub fn dxgi_format(f: TexelFormat) -> u32 {
         TexelFormat::Rgba16F => 10, // DXGI_FORMAT_R16G16B16A16_FLOAT
         TexelFormat::R16F => 54,    // DXGI_FORMAT_R16_FLOAT
         TexelFormat::Rgba32F => 2,  // DXGI_FORMAT_R32G32B32A32_FLOAT
+        TexelFormat::R32F => 41,    // DXGI_FORMAT_R32_FLOAT
     }
 }
 
 fn from_dxgi(v: u32) -> Option<TexelFormat> {
-    [
-        TexelFormat::Rgba16F,
-        TexelFormat::R16F,
-        TexelFormat::Rgba32F,
-    ]
-    .into_iter()
-    .find(|f| dxgi_format(*f) == v)
+    TexelFormat::ALL.into_iter().find(|f| dxgi_format(*f) == v)
 }
 
 /// The DDS file of `t`.

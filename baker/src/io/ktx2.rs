@@ -32,17 +32,12 @@ pub fn vk_format(f: TexelFormat) -> u32 {
         TexelFormat::Rgba16F => 97,  // VK_FORMAT_R16G16B16A16_SFLOAT
         TexelFormat::R16F => 76,     // VK_FORMAT_R16_SFLOAT
         TexelFormat::Rgba32F => 109, // VK_FORMAT_R32G32B32A32_SFLOAT
+        TexelFormat::R32F => 100,    // VK_FORMAT_R32_SFLOAT
     }
 }
 
 fn from_vk(v: u32) -> Option<TexelFormat> {
-    [
-        TexelFormat::Rgba16F,
-        TexelFormat::R16F,
-        TexelFormat::Rgba32F,
-    ]
-    .into_iter()
-    .find(|f| vk_format(*f) == v)
+    TexelFormat::ALL.into_iter().find(|f| vk_format(*f) == v)
 }
 
 /// The data format descriptor of `f` (including its leading total-size word).
@@ -58,6 +53,7 @@ pub fn dfd(f: TexelFormat) -> Vec<u8> {
         TexelFormat::Rgba16F => (&[0, 1, 2, 15], 16),
         TexelFormat::R16F => (&[0], 16),
         TexelFormat::Rgba32F => (&[0, 1, 2, 15], 32),
+        TexelFormat::R32F => (&[0], 32),
     };
     let block_size = 24 + 16 * channels.len() as u32;
     let mut w = Vec::new();

@@ -1,13 +1,14 @@
 //! A baked material as GPU texture files engines import as they are (docs/engines.md,
-//! "Texture files"): three 2D-array textures in the layout of `fiberlut::lut::gpu_layout`
-//! (`table`, `sigma`, `albedo`), each in a DDS ([`super::dds`]) or KTX2 ([`super::ktx2`])
-//! file, and a JSON sidecar with what the shader needs besides the texels: axes and warps,
-//! the lobe (slot) order, each channel's meaning, the 64-word uniform block, the files'
-//! BLAKE3 hashes.
+//! "Texture files"): five 2D-array textures in the layout of `fiberlut::lut::gpu_layout`
+//! (`table`, `sigma`, `albedo`, and the sampler's `cdf` and `xcdf`), each in a DDS
+//! ([`super::dds`]) or KTX2 ([`super::ktx2`]) file, and a JSON sidecar with what the shader
+//! needs besides the texels: axes and warps, the lobe (slot) order, each channel's meaning,
+//! the 64-word uniform block, the files' BLAKE3 hashes.
 //!
 //! Formats: `table` is RGBA16F, or R16F for a grey dense-form table (its only channel is S;
 //! the uniform word [`TABLE_GREY`] tells the shader to read it as grey); `sigma` is R16F;
-//! `albedo` is RGBA32F (the runtime's f32 per-node albedos). The 16-bit textures hold an f16
+//! `albedo` is RGBA32F (the runtime's f32 per-node albedos), `cdf` and `xcdf` are R32F (the
+//! runtime's f32 cumulative tables, bit for bit). The 16-bit textures hold an f16
 //! table's stored values exactly and an f32 table's values rounded to f16 (a value beyond the
 //! f16 range is refused, not turned into infinity).
 
@@ -22,10 +23,16 @@ use serde::{Deserialize, Serialize};
 
 use super::atomic::write_atomic;
 
-/// Uniform word (in the `FlutMaterial` block's reserved words) set to 1 when `table` holds
-/// one channel (R16F, a grey dense table) that the shader broadcasts to R, G and B. The
-/// runtime's `Material::gpu_tables` layout leaves it 0 (grey repeated into RGB).
-pub const TABLE_GREY: usize = 57;
+/// Uniform word set to 1 when `table` holds one channel (R16F, a grey dense table) that the
+/// shader broadcasts to R, G and B. The runtime's `Material::gpu_tables` layout leaves it 0
+/// (grey repeated into RGB).
+pub use fiberlut::lut::gpu_layout::uniform::TABLE_GREY;
+
+/// Version of the sidecar and texture set (2: with the sampler's `cdf` and `xcdf`).
+pub const SIDECAR_VERSION: u32 = 2;
+
+/// The texture names in file and binding order (group-0 bindings 1 to 5).
+pub const TEXTURE_NAMES: [&str; 5] = ["table", "sigma", "albedo", "cdf", "xcdf"];
 
 /// Largest width or height accepted by the readers (Direct3D 12's 2D texture limit).
 pub const MAX_DIMENSION: u32 = 16384;
@@ -45,19 +52,29 @@ pub enum TexelFormat {
     R16F,
     #[serde(rename = "RGBA32F")]
     Rgba32F,
+    #[serde(rename = "R32F")]
+    R32F,
 }
 
 impl TexelFormat {
+    /// Every format, for the containers' code → format lookups.
+    pub const ALL: [TexelFormat; 4] = [
+        TexelFormat::Rgba16F,
+        TexelFormat::R16F,
+        TexelFormat::Rgba32F,
+        TexelFormat::R32F,
+    ];
+
     pub fn channels(self) -> usize {
         match self {
-            TexelFormat::R16F => 1,
+            TexelFormat::R16F | TexelFormat::R32F => 1,
             _ => 4,
         }
     }
     /// Bytes of one channel.
     pub fn type_size(self) -> usize {
         match self {
-            TexelFormat::Rgba32F => 4,
+            TexelFormat::Rgba32F | TexelFormat::R32F => 4,
             _ => 2,
         }
     }
@@ -203,7 +220,8 @@ pub struct SidecarAxis {
 /// One texture file of the sidecar.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SidecarTexture {
-    /// `table`, `sigma` or `albedo` (the shader's `flut_table`, `flut_sigma`, `flut_albedo`).
+    /// One of [`TEXTURE_NAMES`] (the shader's `flut_table`, `flut_sigma`, `flut_albedo`,
+    /// `flut_cdf`, `flut_xcdf`).
     pub name: String,
     /// File name, in the sidecar's folder.
     pub file: String,
@@ -226,7 +244,7 @@ pub struct SidecarTexture {
 /// The sidecar JSON of a material's texture files (docs/engines.md, "Texture files").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sidecar {
-    /// Format version of this sidecar (1).
+    /// Format version of this sidecar ([`SIDECAR_VERSION`]).
     pub fiberlut_textures: u32,
     /// `dds` or `ktx2`.
     pub container: String,
@@ -251,13 +269,33 @@ pub struct Sidecar {
     pub metadata: MaterialMeta,
 }
 
-/// A material's three textures and its uniform block, in the texture files' formats.
+/// A material's five textures and its uniform block, in the texture files' formats.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialTextures {
     pub table: Texture,
     pub sigma: Texture,
     pub albedo: Texture,
+    pub cdf: Texture,
+    pub xcdf: Texture,
     pub uniform: [u32; UNIFORM_WORDS],
+}
+
+impl MaterialTextures {
+    /// The textures in [`TEXTURE_NAMES`] order.
+    pub fn in_order(&self) -> [&Texture; 5] {
+        [
+            &self.table,
+            &self.sigma,
+            &self.albedo,
+            &self.cdf,
+            &self.xcdf,
+        ]
+    }
+}
+
+/// Little-endian bytes of f32 values.
+fn f32_bytes<'a>(values: impl Iterator<Item = &'a f32>) -> Vec<u8> {
+    values.flat_map(|v| v.to_le_bytes()).collect()
 }
 
 fn half_bytes(
@@ -317,12 +355,26 @@ pub fn material_textures(m: &Material) -> Result<MaterialTextures, TextureError>
         width: t.albedo_width,
         height: 1,
         layers: t.albedo_layers,
-        data: t
-            .albedo
-            .iter()
-            .flatten()
-            .flat_map(|v| v.to_le_bytes())
-            .collect(),
+        data: f32_bytes(t.albedo.iter().flatten()),
+    };
+    let cdf = Texture {
+        format: TexelFormat::R32F,
+        width: t.width,
+        height: t.height,
+        layers: t.layers,
+        data: f32_bytes(t.cdf.iter()),
+    };
+    let (xw, xl) = if t.xcdf.len() == 1 {
+        (1, 1)
+    } else {
+        (t.xcdf_width, t.layers)
+    };
+    let xcdf = Texture {
+        format: TexelFormat::R32F,
+        width: xw,
+        height: 1,
+        layers: xl,
+        data: f32_bytes(t.xcdf.iter()),
     };
     let mut uniform = t.uniform;
     uniform[TABLE_GREY] = grey_dense as u32;
@@ -330,6 +382,8 @@ pub fn material_textures(m: &Material) -> Result<MaterialTextures, TextureError>
         table,
         sigma,
         albedo,
+        cdf,
+        xcdf,
         uniform,
     })
 }
@@ -382,7 +436,7 @@ fn describe(m: &Material, name: &str, fmt: TexelFormat) -> (u32, Vec<String>, [S
                 )
             }
         }
-        _ => (
+        "albedo" => (
             3,
             s(&["A.R", "A.G", "A.B", "A.mean"]),
             [
@@ -391,6 +445,27 @@ fn describe(m: &Material, name: &str, fmt: TexelFormat) -> (u32, Vec<String>, [S
                 "slot * param_nodes + parameter node".into(),
             ],
         ),
+        "cdf" => (
+            4,
+            s(&["integral of the mean channel over phi from 0 to the node (trapezoids)"]),
+            table_axes,
+        ),
+        _ => {
+            if lobe {
+                (
+                    5,
+                    s(&["unused (zero)"]),
+                    ["0".into(), "0".into(), "0".into()],
+                )
+            } else {
+                let [_, _, layer] = table_axes;
+                (
+                    5,
+                    s(&["integral over sin theta_o up to the node of the cdf rows' totals"]),
+                    ["theta_o node".into(), "0".into(), layer],
+                )
+            }
+        }
     }
 }
 
@@ -407,11 +482,7 @@ pub fn encode_material(
     let meta = m.meta();
     let mut files = Vec::new();
     let mut entries = Vec::new();
-    for (name, t) in [
-        ("table", &tex.table),
-        ("sigma", &tex.sigma),
-        ("albedo", &tex.albedo),
-    ] {
+    for (name, t) in TEXTURE_NAMES.into_iter().zip(tex.in_order()) {
         let file = format!("{stem}.{name}.{}", container.extension());
         let bytes = container.encode(t);
         let mut h = Hasher::new();
@@ -440,7 +511,7 @@ pub fn encode_material(
         .map(|l| l.name().to_string())
         .collect();
     let sidecar = Sidecar {
-        fiberlut_textures: 1,
+        fiberlut_textures: SIDECAR_VERSION,
         container: container.extension().into(),
         material: m.name().into(),
         representation: match m.representation() {
@@ -538,15 +609,15 @@ fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, TextureError> {
     Ok(bytes)
 }
 
-/// Read a sidecar and its texture files (table, sigma, albedo, in that order), checking each
-/// file's hash, header and dimensions against the sidecar.
+/// Read a sidecar and its texture files (in [`TEXTURE_NAMES`] order), checking each file's
+/// hash, header and dimensions against the sidecar.
 pub fn read_textures(sidecar_path: &Path) -> Result<(Sidecar, Vec<Texture>), TextureError> {
     let text = read_limited(sidecar_path, MAX_SIDECAR_BYTES)?;
     let sidecar: Sidecar =
         serde_json::from_slice(&text).map_err(|e| TextureError::Sidecar(e.to_string()))?;
-    if sidecar.fiberlut_textures != 1 {
+    if sidecar.fiberlut_textures != SIDECAR_VERSION {
         return Err(TextureError::Sidecar(format!(
-            "version {} is not 1",
+            "version {} is not {SIDECAR_VERSION} (re-export the textures with this fiberlut)",
             sidecar.fiberlut_textures
         )));
     }
@@ -566,9 +637,9 @@ pub fn read_textures(sidecar_path: &Path) -> Result<(Sidecar, Vec<Texture>), Tex
         )));
     }
     let names: Vec<&str> = sidecar.textures.iter().map(|t| t.name.as_str()).collect();
-    if names != ["table", "sigma", "albedo"] {
+    if names != TEXTURE_NAMES {
         return Err(TextureError::Sidecar(format!(
-            "textures {names:?}, expected table, sigma, albedo"
+            "textures {names:?}, expected {TEXTURE_NAMES:?}"
         )));
     }
     let dir = sidecar_path.parent().unwrap_or(Path::new("."));

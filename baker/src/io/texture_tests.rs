@@ -100,6 +100,12 @@ fn expected_bits(m: &Material) -> (Vec<Vec<u16>>, Vec<u16>) {
     (table, sigma)
 }
 
+/// The runtime's cumulative tables (`cdf` or `xcdf`) as the files' little-endian f32 bytes.
+fn cdf_bytes(gpu: &fiberlut::lut::gpu_layout::GpuTables, name: &str) -> Vec<u8> {
+    let v = if name == "cdf" { &gpu.cdf } else { &gpu.xcdf };
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
 fn u16s(data: &[u8]) -> Vec<u16> {
     data.chunks_exact(2)
         .map(|b| u16::from_le_bytes([b[0], b[1]]))
@@ -152,7 +158,7 @@ fn dds_files_read_by_ddsfile_hold_the_flut_values() {
                         let w: Vec<Vec<u16>> = want_sigma.iter().map(|&s| vec![s]).collect();
                         check_payload(&what, &dds.data, &w);
                     }
-                    _ => {
+                    "albedo" => {
                         assert_eq!(fmt, DxgiFormat::R32G32B32A32_Float, "{what}");
                         let want: Vec<u8> = gpu
                             .albedo
@@ -161,6 +167,10 @@ fn dds_files_read_by_ddsfile_hold_the_flut_values() {
                             .flat_map(|v| v.to_le_bytes())
                             .collect();
                         assert_eq!(dds.data, want, "{what}");
+                    }
+                    name => {
+                        assert_eq!(fmt, DxgiFormat::R32_Float, "{what}");
+                        assert_eq!(dds.data, cdf_bytes(&gpu, name), "{what}");
                     }
                 }
             }
@@ -179,6 +189,7 @@ fn ktx2_files_read_by_ktx2_crate_hold_the_flut_values() {
         for m in lut.materials() {
             let (files, sidecar) = encode_material(m, m.name(), Container::Ktx2).unwrap();
             let (want_table, want_sigma) = expected_bits(m);
+            let gpu = m.gpu_tables();
             for ((file, data), e) in files.iter().zip(&sidecar.textures) {
                 let what = format!("{label}/{} {file}", m.name());
                 let r = Reader::new(&data[..]).unwrap_or_else(|err| panic!("{what}: {err}"));
@@ -218,7 +229,11 @@ fn ktx2_files_read_by_ktx2_crate_hold_the_flut_values() {
                         let w: Vec<Vec<u16>> = want_sigma.iter().map(|&s| vec![s]).collect();
                         check_payload(&what, data, &w);
                     }
-                    _ => assert_eq!(fmt, Format::R32G32B32A32_SFLOAT, "{what}"),
+                    "albedo" => assert_eq!(fmt, Format::R32G32B32A32_SFLOAT, "{what}"),
+                    name => {
+                        assert_eq!(fmt, Format::R32_SFLOAT, "{what}");
+                        assert_eq!(data, &cdf_bytes(&gpu, name)[..], "{what}");
+                    }
                 }
             }
         }
@@ -247,7 +262,8 @@ fn our_readers_round_trip_and_bytes_are_deterministic() {
         let (sidecar, textures) = read_textures(&a.join(sidecar_name("bt", c))).unwrap();
         let lut = Lut::from_bytes(flut.as_bytes()).unwrap();
         let want = material_textures(&lut.materials()[0]).unwrap();
-        assert_eq!(textures, vec![want.table, want.sigma, want.albedo]);
+        assert_eq!(textures.len(), TEXTURE_NAMES.len());
+        assert_eq!(textures.iter().collect::<Vec<_>>(), want.in_order());
         assert_eq!(sidecar.uniform_words, want.uniform.to_vec());
         assert_eq!(sidecar.lobes, ["r", "tt", "trt", "res"]);
         assert_eq!(sidecar.axes[0].name, "beta");
@@ -347,6 +363,14 @@ fn truncated_or_altered_files_are_rejected_with_named_errors() {
         std::fs::write(&sp, text.replace("\"db.table.", "\"../db.table.")).unwrap();
         let e = read_textures(&sp).unwrap_err();
         assert!(matches!(e, TextureError::Sidecar(_)), "{e}");
+        // A sidecar of the earlier texture set (no cdf, xcdf) is refused by its version.
+        write_table_textures(&dir, "db", flut.as_bytes(), c).unwrap();
+        let text = std::fs::read_to_string(&sp).unwrap();
+        let old = text.replace("\"fiberlut_textures\": 2", "\"fiberlut_textures\": 1");
+        assert_ne!(old, text);
+        std::fs::write(&sp, old).unwrap();
+        let e = read_textures(&sp).unwrap_err();
+        assert!(e.to_string().contains("version 1 is not 2"), "{e}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

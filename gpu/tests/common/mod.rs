@@ -5,7 +5,7 @@
 use fiberlut::builder::{AxisSpec, LobeNode, LutBuilder, MaterialSpec, NodePoint};
 use fiberlut::format::{AxisRole, Dtype, Provenance, Warp};
 use fiberlut::{AlignedBytes, Lobe, LobeMask, Lod, Material, Query, Rgb};
-use fiberlut_wgpu::{Evaluator, Gpu, GpuError, GpuMaterial, GpuPoint};
+use fiberlut_wgpu::{Evaluator, Gpu, GpuError, GpuMaterial, GpuPoint, GpuSample};
 
 /// Points per table and LOD (10^5).
 pub const POINTS: usize = 100_000;
@@ -363,4 +363,208 @@ pub fn check_shipped(gpu: &Gpu, ev: &Evaluator, language: &str) -> Vec<(String, 
         }
     }
     runs
+}
+
+/// Sampling tolerances (docs/engines.md, "GPU test"): θo and φ to 1e-4 rad; the weight
+/// value/pdf to 1e-4 relative per channel against the CPU's at the same direction; the pdf at
+/// the sampled direction as the evaluation (`REL_TOL`).
+pub const ANGLE_TOL: f64 = 1e-4;
+pub const WEIGHT_TOL: f64 = 1e-4;
+
+/// The largest differences between GPU and CPU samples, and where.
+#[derive(Default)]
+pub struct SampleWorst {
+    pub samples: usize,
+    /// Samples where one side returned none and the other a direction, or the lobes differ.
+    pub mismatched: usize,
+    /// Largest |Δθo| or |Δφ| (rad).
+    pub angle: f64,
+    /// Largest relative difference of a weight channel from the CPU's at the GPU's direction.
+    pub weight: f64,
+    /// Largest relative difference of a weight channel from the CPU sample's own weight:
+    /// besides the arithmetic, this holds how the weight changes over the (≤ 1e-4 rad)
+    /// difference of the directions, which near a near-δ lobe is large (reported, not gated).
+    pub weight_raw: f64,
+    /// Largest relative difference of the pdf from the CPU's at the GPU's direction.
+    pub pdf: f64,
+    pub at: String,
+}
+
+impl SampleWorst {
+    fn note(&mut self, what: &str, d: f64, field: fn(&mut SampleWorst) -> &mut f64, at: &str) {
+        let d = if d.is_nan() { f64::INFINITY } else { d };
+        let slot = field(self);
+        if d > *slot {
+            *slot = d;
+            self.at = format!("{what} {d:.3e} at {at}");
+        }
+    }
+
+    pub fn within(&self) -> bool {
+        self.samples > 0
+            && self.mismatched == 0
+            && self.angle <= ANGLE_TOL
+            && self.weight <= WEIGHT_TOL
+            && self.pdf <= REL_TOL
+    }
+}
+
+/// |a − b| / |a| (0 when equal).
+fn rel_diff(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs()
+    }
+}
+
+/// `POINTS` (θi, u, params) for the sampler: θi a little beyond [−π/2, π/2] and parameters
+/// 10% beyond their axes (the clamps), u uniform in [0, 1).
+pub fn sample_points(m: &Material, seed: u64) -> Vec<GpuPoint> {
+    let mut rng = Rng(seed);
+    let axes: Vec<(f32, f32)> = m
+        .meta()
+        .axes
+        .iter()
+        .filter(|a| a.role == AxisRole::Param)
+        .map(|a| (a.lo as f32, a.hi as f32))
+        .collect();
+    (0..POINTS)
+        .map(|_| {
+            let mut params = [0.0f32; 4];
+            for (p, &(lo, hi)) in params.iter_mut().zip(&axes) {
+                let d = 0.1 * (hi - lo);
+                *p = rng.range(lo - d, hi + d);
+            }
+            let theta_i = rng.range(-1.6, 1.6);
+            GpuPoint::sample(theta_i, [rng.f32(), rng.f32(), rng.f32()], params)
+        })
+        .collect()
+}
+
+/// Sample `m` at `POINTS` (θi, u) on both sides at `lod` and compare sample by sample.
+pub fn check_sampling(
+    gpu: &Gpu,
+    ev: &Evaluator,
+    label: &str,
+    m: &Material,
+    lod: Lod,
+    seed: u64,
+) -> SampleWorst {
+    let gm = GpuMaterial::upload(&gpu.device, &gpu.queue, &ev.material_layout, m)
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let pts = sample_points(m, seed);
+    let got = ev
+        .sample(gpu, &gm, &pts, lod)
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    compare_samples(label, m, lod, &pts, &got)
+}
+
+/// The GPU's samples `got` of `pts` against the CPU's, sample by sample.
+pub fn compare_samples(
+    label: &str,
+    m: &Material,
+    lod: Lod,
+    pts: &[GpuPoint],
+    got: &[Option<GpuSample>],
+) -> SampleWorst {
+    let n_params = m
+        .meta()
+        .axes
+        .iter()
+        .filter(|a| a.role == AxisRole::Param)
+        .count();
+    let mut w = SampleWorst::default();
+    for (p, g) in pts.iter().zip(got) {
+        let q = Query {
+            params: &p.params[..n_params],
+            lod,
+        };
+        let u = [p.theta_o, p.phi, p.reserved];
+        let c = m.sample(&q, p.theta_i, u);
+        w.samples += 1;
+        let at = format!(
+            "θi {} u {u:?} params {:?}: CPU {c:?} GPU {g:?}",
+            p.theta_i, p.params
+        );
+        let (c, g) = match (c, g) {
+            (None, None) => continue,
+            (Some(c), Some(g)) if c.lobe == g.lobe => (c, *g),
+            _ => {
+                if w.mismatched == 0 {
+                    w.at = format!("mismatch at {at}");
+                }
+                w.mismatched += 1;
+                continue;
+            }
+        };
+        w.note(
+            "θo",
+            (g.theta_o as f64 - c.theta_o as f64).abs(),
+            |w| &mut w.angle,
+            &at,
+        );
+        let dphi = fiberlut::wrap_angle(g.phi - c.phi) as f64;
+        w.note("φ", dphi.abs(), |w| &mut w.angle, &at);
+        // The CPU's value and density at the GPU's own direction: a narrow lobe's pdf changes
+        // by far more than 1e-3 over the 1e-4 rad the directions may differ.
+        let e = m.eval(&q, p.theta_i, g.theta_o, g.phi).total;
+        let cpu_pdf = m.pdf(&q, p.theta_i, g.theta_o, g.phi) as f64;
+        for ch in 0..3 {
+            let here = e.0[ch] as f64 / cpu_pdf;
+            let gw = g.weight.0[ch] as f64;
+            w.note("weight", rel_diff(here, gw), |w| &mut w.weight, &at);
+            let raw = rel_diff(c.weight.0[ch] as f64, gw);
+            w.note("weight (raw)", raw, |w| &mut w.weight_raw, &at);
+        }
+        w.note("pdf", rel_diff(cpu_pdf, g.pdf as f64), |w| &mut w.pdf, &at);
+    }
+    println!(
+        "{label}: {} samples, {} mismatched; largest |Δθo|, |Δφ| {:.3e} rad, weight {:.3e} \
+         relative at the same direction ({:.3e} against the CPU sample's), pdf {:.3e} relative\n    \
+         ({})",
+        w.samples, w.mismatched, w.angle, w.weight, w.weight_raw, w.pdf, w.at
+    );
+    w
+}
+
+/// [`check_sampling`] on every shipped table at both LODs.
+pub fn check_sampling_shipped(
+    gpu: &Gpu,
+    ev: &Evaluator,
+    language: &str,
+) -> Vec<(String, SampleWorst)> {
+    let mut runs = Vec::new();
+    for (t, name) in SHIPPED.iter().enumerate() {
+        let bytes = shipped(name);
+        let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
+        for m in lut.materials() {
+            for (k, (lod_name, lod)) in shipped_lods().iter().enumerate() {
+                let label = format!("{language} sample {name}/{} [{lod_name}]", m.name());
+                let seed = 5000 + 10 * t as u64 + k as u64;
+                runs.push((
+                    label.clone(),
+                    check_sampling(gpu, ev, &label, m, *lod, seed),
+                ));
+            }
+        }
+    }
+    runs
+}
+
+/// Assert every sampling run stayed within the tolerances, after printing all of them.
+pub fn assert_sampling(runs: &[(String, SampleWorst)]) {
+    let total: usize = runs.iter().map(|r| r.1.samples).sum();
+    println!("overall: {} sampling runs, {total} samples", runs.len());
+    for (label, w) in runs {
+        assert!(
+            w.within(),
+            "{label}: {} mismatched, angle {:.3e}, weight {:.3e}, pdf {:.3e}: {}",
+            w.mismatched,
+            w.angle,
+            w.weight,
+            w.pdf,
+            w.at
+        );
+    }
 }

@@ -15,13 +15,17 @@
 //! | `table` (4 channels) | x = φ node, y = θi node, layer = slot · P + param node; RGBA = (N_r, N_g, N_b, Δ) | x = φ node, y = θo node, layer = (slot · P + param node) · n_θi + θi node; RGBA = (S_r, S_g, S_b, 0) |
 //! | `sigma` (1 channel) | same texels as `table`; R = σ = √v | unused (1 × 1 × 1, zero) |
 //! | `albedo` (4 channels) | x = θi node, y = 0, layer = slot · P + param node; RGBA = (A_r, A_g, A_b, Ā) | the same |
+//! | `cdf` (1 channel, f32) | same texels as `table`; R = ∫₀^{φ_x} N̄ dφ (trapezoids) | same texels as `table`; R = ∫₀^{φ_x} S̄(sin θo node y, φ) dφ |
+//! | `xcdf` (1 channel, f32) | unused (1 × 1 × 1, zero) | x = θo node, y = 0, layer as `table`; R = ∫ over sin θo up to node x of the row integrals |
 //!
 //! P is the number of parameter-node combinations (the product of the parameter axes' node
 //! counts, the first axis slowest); grey tables (one colour channel) repeat N or S into R, G
 //! and B. `table` and `sigma` hold the stored values exactly at the stored precision
 //! ([`GpuTables::precision`]: f16 tables fit a 16-bit float texture without rounding);
 //! `albedo` holds the runtime's f32 per-node albedos (docs/format.md §5) and mean-channel
-//! sampling weights Ā, which the residual of dropped LOD lobes and the pdf read.
+//! sampling weights Ā, which the residual of dropped LOD lobes and the pdf read. `cdf` and
+//! `xcdf` are the sampler's cumulative tables, exactly the f32 values the CPU runtime builds
+//! at load (N̄, S̄ = mean over RGB), so `fiberlut_sample` on the GPU inverts the same CDFs.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -33,7 +37,8 @@ use crate::format::{Dtype, Representation, Warp, MAX_PARAM_AXES};
 pub const UNIFORM_WORDS: usize = 64;
 
 /// Word offsets of the `FlutMaterial` uniform block (docs/engines.md, "Bindings"). Each axis
-/// is 8 words: x0, scale, lo, hi (f32 bits), nodes, warp (0 linear, 1 sin), 2 reserved.
+/// is 8 words: x0, scale, lo, hi (f32 bits), nodes, warp (0 linear, 1 sin), step (f32 bits,
+/// the node spacing in the warped coordinate, 0 for one node), 1 reserved.
 pub mod uniform {
     /// Parameter axes 0, 1, 2 (unused ones have 1 node).
     pub const PARAMS: usize = 0;
@@ -51,6 +56,11 @@ pub mod uniform {
     pub const MIRROR: usize = 55;
     /// P, the number of parameter-node combinations.
     pub const PARAM_NODES: usize = 56;
+    /// 1 when `table` holds one channel (texture files of grey dense tables).
+    pub const TABLE_GREY: usize = 57;
+    /// 1 when the records have one colour channel (repeated into R, G and B of `table`): the
+    /// sampler's mean channel is then R itself, as on the CPU.
+    pub const GREY: usize = 58;
 }
 
 /// Texel arrays and uniform words of one material (see the module docs for the layout).
@@ -72,6 +82,13 @@ pub struct GpuTables {
     pub sigma: Vec<f32>,
     /// `albedo_width · albedo_layers` RGBA texels (A_r, A_g, A_b, Ā).
     pub albedo: Vec<[f32; 4]>,
+    /// `width · height · layers` single-channel f32 texels: the cumulative φ integrals.
+    pub cdf: Vec<f32>,
+    /// Dense form: `xcdf_width · layers` single-channel f32 texels, the cumulative θo
+    /// marginal; lobe form: one zero texel.
+    pub xcdf: Vec<f32>,
+    /// Width (θo nodes) of `xcdf`; 1 in the lobe form.
+    pub xcdf_width: u32,
     /// The `FlutMaterial` uniform block (word offsets in [`uniform`]).
     pub uniform: [u32; UNIFORM_WORDS],
 }
@@ -88,7 +105,7 @@ fn axis_words(g: &Grid) -> [u32; 8] {
             Warp::Linear => 0,
             Warp::Sin => 1,
         },
-        0,
+        g.step.to_bits(),
         0,
     ]
 }
@@ -155,6 +172,13 @@ impl Material<'_> {
         };
         u[uniform::MIRROR] = self.mirror as u32;
         u[uniform::PARAM_NODES] = p_nodes as u32;
+        u[uniform::GREY] = (self.nc == 1) as u32;
+        // The loader's CDFs are laid out record by record, like the texels.
+        debug_assert_eq!(self.cdf.len(), n_rec);
+        let (xcdf, xcdf_width) = match self.repr {
+            Representation::Lobe => (vec![0.0], 1),
+            Representation::Dense => (self.xcdf.clone(), self.theta_o.n as u32),
+        };
         GpuTables {
             representation: self.repr,
             precision: self.meta.array.dtype,
@@ -166,6 +190,9 @@ impl Material<'_> {
             table,
             sigma,
             albedo,
+            cdf: self.cdf.clone(),
+            xcdf,
+            xcdf_width,
             uniform: u,
         }
     }
@@ -211,6 +238,8 @@ mod tests {
         let lut = Lut::from_bytes(bytes.as_bytes()).unwrap();
         for m in lut.materials() {
             let t = m.gpu_tables();
+            let u = &t.uniform;
+            assert_eq!(u[uniform::N_SLOTS], 4);
             let stored: alloc::vec::Vec<f32> = m.stored_values().collect();
             let nc = m.meta().color_channels as usize;
             let rl = m.representation().record_len(nc);
@@ -223,6 +252,16 @@ mod tests {
                 }
                 if m.representation() == Representation::Lobe {
                     assert_eq!(texel[3], rec[nc]);
+                    // The φ CDF of the record's row: 0 at φ = 0, rising with the mean of N.
+                    let x = r % t.width as usize;
+                    if x == 0 {
+                        assert_eq!(t.cdf[r], 0.0);
+                    } else {
+                        let mean = |k: usize| (0..3).map(|c| t.table[k][c]).sum::<f32>() / 3.0;
+                        let h = f32::from_bits(u[uniform::PHI + 6]);
+                        let step = 0.5 * h * (mean(r - 1) + mean(r));
+                        assert!((t.cdf[r] - t.cdf[r - 1] - step).abs() <= 1e-5 * t.cdf[r]);
+                    }
                     assert_eq!(t.sigma[r], rec[nc + 1]);
                 } else {
                     assert_eq!(texel[3], 0.0);
@@ -234,8 +273,8 @@ mod tests {
                 "{}",
                 m.name()
             );
-            let u = &t.uniform;
-            assert_eq!(u[uniform::N_SLOTS], 4);
+            assert_eq!(t.cdf.len(), t.table.len());
+            assert_eq!(u[uniform::GREY], (nc == 1) as u32);
             match m.representation() {
                 Representation::Lobe => {
                     assert_eq!(nc, 3);
@@ -250,6 +289,11 @@ mod tests {
                     assert_eq!(nc, 1);
                     assert_eq!((t.width, t.height, t.layers), (5, 4, 4 * 3));
                     assert_eq!(t.sigma, alloc::vec![0.0]);
+                    assert_eq!(t.xcdf.len() as u32, t.xcdf_width * t.layers);
+                    assert_eq!(t.xcdf_width, 4);
+                    // The marginal's step across the grid: the θo axis spans sin θo ∈ [−1, 1].
+                    assert_eq!(f32::from_bits(u[uniform::THETA_O + 6]), 2.0 / 3.0);
+                    assert!(t.xcdf.chunks(4).all(|c| c[0] == 0.0 && c[3] > c[1]));
                     assert_eq!(u[uniform::THETA_O + 4], 4);
                     assert_eq!(u[uniform::THETA_O + 5], 1);
                     assert_eq!(u[uniform::REPRESENTATION], 1);

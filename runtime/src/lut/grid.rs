@@ -124,11 +124,15 @@ impl Grid {
         }
     }
 
+    /// The warped coordinate of v ∈ [lo, hi] ⊂ [−π/2, π/2]. The sine is the polynomial of
+    /// [`super::fast::sin`], which the shader evaluates operation for operation
+    /// (`flut_sin_warp` in fiberlut.wgsl): the multilinear weights, and with them the sampler's
+    /// choice among the outer nodes, are then the same on the GPU as here.
     #[inline]
     fn warped(&self, v: f32) -> f32 {
         match self.warp {
             Warp::Linear => v,
-            Warp::Sin => v.sin(),
+            Warp::Sin => super::fast::sin(v),
         }
     }
 
@@ -246,7 +250,8 @@ impl Material<'_> {
         let corners = self.corners(q.params, ti);
         let (pj, pt) = self.phi.locate(wrap_angle(phi).abs());
         let (xi, xt) = if self.repr == Representation::Dense {
-            self.theta_o.locate_x(to.sin())
+            // The polynomial sine the shader evaluates too (θo ∈ [−π/2, π/2]).
+            self.theta_o.locate_x(super::fast::sin(to))
         } else {
             (0, 0.0)
         };

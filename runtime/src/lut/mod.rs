@@ -15,7 +15,8 @@
 //! M_c is normalized for every (θcone, v), the albedo of lobe p is exactly
 //! Σ_k w_k A_{p,k}, A_{p,k} = ∫_{−π}^{π} N_{p,k} dφ, so the sampler
 //!
-//! 1. picks (p, k) with probability w_k Ā_{p,k} / Σ (Ā = mean over RGB),
+//! 1. picks (p, k) with probability w_k Ā_{p,k} / Σ (Ā = mean over RGB; components visited
+//!    in ascending order of weight, [`Material::choose`]),
 //! 2. draws |φ| from the piecewise-linear N̄_{p,k} exactly, and its sign with probability ½,
 //! 3. draws θo from M_c(· | θcone_p(θi, φ), v_p(θi, φ)) exactly ([`crate::longitudinal::sample`]),
 //!
@@ -146,6 +147,20 @@ fn rescaled(offset: f32, w: f32) -> f32 {
     (offset / w).clamp_to(U_LO, U_HI)
 }
 
+/// Most mixture components of one query: every (slot, corner) pair and the residual (their
+/// ids, slot · 16 + corner, fit a u8).
+const MAX_COMPONENTS: usize = 4 * MAX_CORNERS + 1;
+const _: () = assert!(4 * MAX_CORNERS < u8::MAX as usize);
+
+/// One component of the sampler's mixture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Component {
+    /// Slot s at outer node k.
+    Node { s: usize, k: usize },
+    /// The isotropic residual of the lobes the LOD drops.
+    Residual,
+}
+
 fn invalid(material: usize, what: &'static str) -> LoadError {
     LoadError::Invalid { material, what }
 }
@@ -202,6 +217,78 @@ impl<'a> Material<'a> {
             a += self.node_weight[s * self.n_outer + c.idx[k] as usize] * c.w[k];
         }
         a
+    }
+
+    /// Pick a mixture component with probability ∝ its weight (kept (slot, corner) pairs
+    /// w_k Ā_{p,k}, and the residual Σ of the dropped slots' weights) from u₀, and return it
+    /// with u₀ rescaled to it, `(u₀ Σw − W_<) / w` ∈ [0, 1).
+    ///
+    /// The components are visited in ascending order of weight (stable: ties keep slot, then
+    /// corner, order). The rescaled number is a difference of two sums divided by w, so its
+    /// absolute error is about ulp(W_<)/w, where W_< is the mass visited before; in ascending
+    /// order W_< ≤ n·w for n components, which keeps the rescaled number accurate to about n
+    /// ulp even for a component of weight 10⁻⁶ of the total (in slot order, a small component
+    /// after a large one kept only ulp(Σw)/w, so a direction drawn from it moved by 10⁻² rad
+    /// when its weights changed in the last bit, as on a GPU that fuses multiply-adds).
+    #[inline]
+    fn choose(&self, c: &Corners, lod: &Lod, u0: f32) -> Option<(Component, f32)> {
+        // Component ids: slot · MAX_CORNERS + corner, or RESIDUAL.
+        const RESIDUAL: u8 = u8::MAX;
+        let mut w = [0.0f32; MAX_COMPONENTS];
+        let mut id = [RESIDUAL; MAX_COMPONENTS];
+        let mut n = 0;
+        let mut dropped = 0.0f32;
+        for s in 0..self.n_slots {
+            if !lod.lobes.contains(self.slot_lobe[s]) {
+                dropped += self.slot_weight(s, c);
+                continue;
+            }
+            for k in 0..c.n {
+                let wk = c.w[k] * self.node_weight[s * self.n_outer + c.idx[k] as usize];
+                if wk > 0.0 {
+                    w[n] = wk;
+                    id[n] = (s * MAX_CORNERS + k) as u8;
+                    n += 1;
+                }
+            }
+        }
+        if dropped > 0.0 {
+            w[n] = dropped;
+            n += 1;
+        }
+        if n == 0 {
+            return None;
+        }
+        // Stable insertion sort by weight (n is 3 to 9 for the usual one or two outer axes).
+        for i in 1..n {
+            let (wi, ii) = (w[i], id[i]);
+            let mut j = i;
+            while j > 0 && w[j - 1] > wi {
+                w[j] = w[j - 1];
+                id[j] = id[j - 1];
+                j -= 1;
+            }
+            w[j] = wi;
+            id[j] = ii;
+        }
+        let component = |i: usize| match id[i] {
+            RESIDUAL => Component::Residual,
+            v => Component::Node {
+                s: v as usize / MAX_CORNERS,
+                k: c.idx[v as usize % MAX_CORNERS] as usize,
+            },
+        };
+        let all: f32 = w[..n].iter().sum();
+        let goal = u0 * all;
+        let mut acc = 0.0f32;
+        for (i, &wi) in w[..n].iter().enumerate() {
+            // The last component also takes what rounding leaves above the sum.
+            if goal < acc + wi || i + 1 == n {
+                return Some((component(i), rescaled(goal - acc, wi)));
+            }
+            acc += wi;
+        }
+        None
     }
 
     /// S and the sampling density at a point.
@@ -289,48 +376,11 @@ impl<'a> Material<'a> {
         }
         let c = self.corners(q.params, ti);
         let lod = &q.lod;
-        // Mixture weights: kept (slot, node) pairs, then the isotropic residual.
-        let mut total = 0.0f32;
-        let mut dropped = 0.0f32;
-        for s in 0..self.n_slots {
-            let w = self.slot_weight(s, &c);
-            if lod.lobes.contains(self.slot_lobe[s]) {
-                total += w;
-            } else {
-                dropped += w;
-            }
-        }
-        let all = total + dropped;
-        if !(all > 0.0) {
-            return None;
-        }
-        let target = u[0] * all;
-        let mut acc = 0.0f32;
-        let mut choice: Option<(usize, usize, f32)> = None;
-        let mut last: Option<(usize, usize, f32, f32)> = None;
-        'outer: for s in 0..self.n_slots {
-            if !lod.lobes.contains(self.slot_lobe[s]) {
-                continue;
-            }
-            for k in 0..c.n {
-                let w = c.w[k] * self.node_weight[s * self.n_outer + c.idx[k] as usize];
-                if !(w > 0.0) {
-                    continue;
-                }
-                if target < acc + w {
-                    choice = Some((s, c.idx[k] as usize, rescaled(target - acc, w)));
-                    break 'outer;
-                }
-                last = Some((s, c.idx[k] as usize, acc, w));
-                acc += w;
-            }
-        }
-        if choice.is_none() && !(dropped > 0.0) {
-            // Rounding at the top end: take the last positive component.
-            if let Some((s, k, a, w)) = last {
-                choice = Some((s, k, rescaled(target - a, w)));
-            }
-        }
+        let (component, ur) = self.choose(&c, lod, u[0])?;
+        let choice = match component {
+            Component::Residual => None,
+            Component::Node { s, k } => Some((s, k, ur)),
+        };
         let (mut to, phi, lobe) = match choice {
             None => {
                 // Isotropic residual: uniform on the sphere.
