@@ -126,13 +126,13 @@ fn main() {
             Representation::Lobe => (format!("lobe {ti}x{phi}"), 0),
             Representation::Dense => (format!("dense {ti}x{ti}x{phi}"), ti),
         };
-        let res = fiberlut_bake::bake::tables::Res {
+        let res = fiberlut_bake::bake::types::Res {
             theta_i: ti,
             phi,
             theta_o,
         };
-        let table = fiberlut_bake::bake::tables::compute(&job, res).unwrap();
-        let bytes = fiberlut_bake::bake::run::build_flut(&table, "").unwrap();
+        let table = fiberlut_bake::bake::compute::compute(&job, res).unwrap();
+        let bytes = fiberlut_bake::bake::table::build_flut(&table, "").unwrap();
         let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
         let mat = &lut.materials()[0];
         let (m, lo, hi) = time(n, |i| {

@@ -1,10 +1,10 @@
 //! Measures the per-node and per-path costs behind the shard balancer's cost constants
-//! (`bake::units`, docs/distributed.md): one thread, medians of five timings each.
+//! (`bake::compute::units`, docs/distributed.md): one thread, medians of five timings each.
 //! `cargo run --release -p fiberlut-bake --example unit_costs`.
 use std::time::Instant;
 
 use fiberlut::Angles;
-use fiberlut_bake::bake::moments::lobe_form;
+use fiberlut_bake::bake::compute::moments::lobe_form;
 use fiberlut_bake::mc::{simulate, McConfig};
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
 use fiberlut_bake::FiberParams;

@@ -88,7 +88,7 @@ fn exr_matches_flut(dir: &Path) {
             .stored_values()
             .map(|v| half::f16::from_f32(v).to_bits())
             .collect();
-        let names = fiberlut_bake::bake::exr_out::channel_names(
+        let names = fiberlut_bake::bake::output::exr::channel_names(
             mat.representation(),
             mat.meta().color_channels,
         );
@@ -137,7 +137,7 @@ fn tables_match_their_source_to_the_claimed_error() {
         };
         let bytes = std::fs::read(out.join(format!("{}.flut", job.name))).unwrap();
         let aligned = fiberlut::AlignedBytes::copy_from(&bytes);
-        use fiberlut_bake::bake::verify::{held_out_error, HeldOut};
+        use fiberlut_bake::bake::compute::verify::{held_out_error, HeldOut};
         let runs: Vec<HeldOut> = [11u64, 12, 13, 14]
             .iter()
             .map(|&s| held_out_error(job, aligned.as_bytes(), s))

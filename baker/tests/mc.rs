@@ -659,7 +659,8 @@ fn histograms_are_normalized_by_exact_solid_angle() {
 #[ignore = "about 40 M Monte Carlo paths and one table bake; prints a table"]
 fn mc_table_against_fresh_mc() {
     use fiberlut::Lut;
-    use fiberlut_bake::bake::{manifest::Manifest, plan::plan, run::build_flut, tables, units};
+    use fiberlut_bake::bake::compute::{compute, units};
+    use fiberlut_bake::bake::{manifest::Manifest, plan::plan, table::build_flut};
     use fiberlut_bake::report::histcmp::{bin_average, mc_values, relative_l2, select, z_scores};
     use fiberlut_bake::report::material::table_values;
 
@@ -679,7 +680,7 @@ fn mc_table_against_fresh_mc() {
         .expect("an MC material");
     let res = units::fixed_res(job).expect("a fixed resolution");
     let start = std::time::Instant::now();
-    let t = tables::compute(job, res).expect("bake");
+    let t = compute(job, res).expect("bake");
     let bytes = build_flut(&t, "").expect("flut");
     let bake_s = start.elapsed().as_secs_f64();
     let lut = Lut::from_bytes(bytes.as_bytes()).expect("loads");

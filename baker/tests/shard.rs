@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use fiberlut_bake::bake::parts::Part;
-use fiberlut_bake::bake::shard_file::{decode, encode};
-use fiberlut_bake::bake::tables::NodeValues;
+use fiberlut_bake::bake::compute::parts::Part;
+use fiberlut_bake::bake::output::shard_file::{decode, encode};
+use fiberlut_bake::bake::types::NodeValues;
 
 fn fiberlut(args: &[&str]) -> Output {
     fiberlut_env(args, None)
@@ -328,7 +328,11 @@ resolution = { theta_i = 4, phi = 5 }
 "#;
 
 /// Rewrite a shard file through `f` (re-encoded, so its checksum is valid).
-fn rewrite(from: &str, to: &Path, f: impl FnOnce(&mut fiberlut_bake::bake::shard_file::ShardFile)) {
+fn rewrite(
+    from: &str,
+    to: &Path,
+    f: impl FnOnce(&mut fiberlut_bake::bake::output::shard_file::ShardFile),
+) {
     let mut sh = decode(&std::fs::read(from).unwrap()).unwrap();
     f(&mut sh);
     std::fs::write(to, encode(&sh)).unwrap();

@@ -13,7 +13,7 @@ pub fn model_table(
     phi: usize,
     theta_o: usize,
 ) -> Result<fiberlut::AlignedBytes, String> {
-    use super::{manifest::Manifest, plan::plan, run::build_flut, tables};
+    use super::{compute::compute, manifest::Manifest, plan::plan, table::build_flut, types::Res};
     let p = params;
     let text = format!(
         "[[material]]\nname = \"stress\"\nmodel = \"{}\"\nrepresentation = \"{}\"\n\
@@ -45,9 +45,9 @@ pub fn model_table(
         .collect();
     let m = Manifest::parse(&text, "stress").map_err(|e| e.to_string())?;
     let jobs = plan(&m, &text, "stress").map_err(|e| e.to_string())?;
-    let t = tables::compute(
+    let t = compute(
         &jobs[0],
-        tables::Res {
+        Res {
             theta_i,
             phi,
             theta_o,

@@ -88,6 +88,16 @@ pub enum Source {
     Mc,
 }
 
+impl Source {
+    /// The name a manifest gives the source: the model's name, or `mc`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Analytic(k) => k.name(),
+            Source::Mc => "mc",
+        }
+    }
+}
+
 impl<'de> Deserialize<'de> for Source {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let s = String::deserialize(d)?;

@@ -3,6 +3,7 @@
 //! line and column.
 
 use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 use crate::FiberParams;
 use fiberlut::Rgb;
@@ -10,9 +11,10 @@ use serde::Serialize;
 use toml::Spanned;
 
 use super::manifest::{
-    LobeSelection, Manifest, ManifestError, MaterialSpec, ParamValue, Representation, Resolution,
-    Source,
+    Format, LobeSelection, Manifest, ManifestError, MaterialSpec, ParamValue, Representation,
+    Resolution, Source,
 };
+use super::types::{BakeError, BAKER};
 use crate::mc::path::Scattering;
 use crate::model::registry::ModelKind;
 use crate::physics::absorption::{sigma_a_from_color, sigma_a_from_melanin};
@@ -102,10 +104,7 @@ fn ser_scattering<S: serde::Serializer>(s: &Option<Scattering>, ser: S) -> Resul
 }
 
 fn ser_source<S: serde::Serializer>(s: &Source, ser: S) -> Result<S::Ok, S::Error> {
-    ser.serialize_str(match s {
-        Source::Analytic(k) => k.name(),
-        Source::Mc => "mc",
-    })
+    ser.serialize_str(s.name())
 }
 fn ser_repr<S: serde::Serializer>(r: &Representation, ser: S) -> Result<S::Ok, S::Error> {
     ser.serialize_str(r.name())
@@ -157,6 +156,41 @@ impl Ctx<'_> {
 }
 
 impl Job {
+    /// Every combination of parameter-axis node indices, first axis slowest.
+    pub fn param_combos(&self) -> Vec<Vec<usize>> {
+        let mut combos = vec![Vec::new()];
+        for a in &self.axes {
+            combos = combos
+                .into_iter()
+                .flat_map(|c| (0..a.nodes).map(move |k| [c.clone(), vec![k]].concat()))
+                .collect();
+        }
+        combos
+    }
+
+    /// The hash of everything the material's output depends on: the baker version, the
+    /// resolved job (source, parameters at every axis, resolution, lobes, paths, seed) and the
+    /// formats.
+    pub fn input_hash(&self, formats: &[Format]) -> String {
+        let mut h = blake3::Hasher::new();
+        h.update(BAKER.as_bytes());
+        h.update(&fiberlut::format::FORMAT_VERSION.to_le_bytes());
+        h.update(
+            serde_json::to_string(self)
+                .expect("a job serializes")
+                .as_bytes(),
+        );
+        h.update(format!("{formats:?}").as_bytes());
+        h.finalize().to_hex().to_string()
+    }
+
+    /// The same hash without the material's name, to find identical materials.
+    pub fn content_hash(&self) -> String {
+        let mut j = self.clone();
+        j.name.clear();
+        j.input_hash(&[])
+    }
+
     /// Parameters at one node of the parameter axes (`idx[k]` indexes `axes[k]`).
     pub fn params_at(&self, idx: &[usize]) -> FiberParams {
         let values: Vec<(&str, f64)> = self
@@ -207,6 +241,60 @@ fn resolve_params(spec: &MaterialSpec, override_: impl Fn(&str) -> Option<f64>) 
         beta_n,
         alpha: get("alpha", &spec.alpha, d.alpha.to_degrees()).to_radians(),
         sigma_a,
+    }
+}
+
+/// A manifest read and resolved: what every bake (whole, shard or merge) starts from.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The manifest's text, as read.
+    pub text: String,
+    /// The manifest's path as shown in messages.
+    pub shown: String,
+    /// The `[output] dir` of the manifest.
+    pub output_dir: PathBuf,
+    pub jobs: Vec<Job>,
+    /// Requested formats, sorted and deduplicated.
+    pub formats: Vec<Format>,
+}
+
+impl Prepared {
+    /// Read and resolve the manifest at `path`.
+    pub fn read(path: &Path) -> Result<Prepared, BakeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| BakeError::ReadManifest {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Prepared::from_text(text, path.display().to_string())
+    }
+
+    /// Resolve a manifest's text (`shown` names it in errors).
+    pub fn from_text(text: String, shown: String) -> Result<Prepared, BakeError> {
+        let manifest = Manifest::parse(&text, &shown)?;
+        let jobs = plan(&manifest, &text, &shown)?;
+        let mut formats = manifest.output.formats.clone();
+        formats.sort();
+        formats.dedup();
+        for f in &formats {
+            if *f == Format::Bincode && !cfg!(feature = "bincode") {
+                return Err(BakeError::FormatUnavailable(*f));
+            }
+        }
+        Ok(Prepared {
+            output_dir: manifest.output.dir.clone(),
+            text,
+            shown,
+            jobs,
+            formats,
+        })
+    }
+
+    /// For each material, the earlier material it is identical to (same content hash), if any.
+    pub fn duplicates(&self) -> Vec<Option<usize>> {
+        let hashes: Vec<String> = self.jobs.iter().map(Job::content_hash).collect();
+        (0..hashes.len())
+            .map(|j| hashes[..j].iter().position(|h| *h == hashes[j]))
+            .collect()
     }
 }
 
@@ -262,7 +350,7 @@ pub fn plan(manifest: &Manifest, text: &str, path: &str) -> Result<Vec<Job>, Man
                     v.span(),
                     format!(
                         "material '{name}': model {} does not read {pname}",
-                        source_name(source)
+                        source.name()
                     ),
                 ));
             }
@@ -438,13 +526,6 @@ pub fn plan(manifest: &Manifest, text: &str, path: &str) -> Result<Vec<Job>, Man
         });
     }
     Ok(jobs)
-}
-
-fn source_name(s: Source) -> &'static str {
-    match s {
-        Source::Analytic(k) => k.name(),
-        Source::Mc => "mc",
-    }
 }
 
 /// The span of the manifest key behind a parameter name from `FiberParams::validate`.

@@ -4,8 +4,8 @@
 //!
 //! A shard depends only on the manifest, I and N: no shard reads another's output, so a failed
 //! shard is rerun alone. Both paths share the whole bake's code: units are computed by
-//! `run::compute_units`, reduced by `run::reduce_job` and written by `run::Writer`, exactly as
-//! `run::bake` does.
+//! `compute::compute_units`, reduced by `compute::reduce_job` and written by
+//! `output::writer::Writer`, exactly as [`super::bake`] does.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,15 +13,15 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::parts::{check_material, check_part, part_keys, Part};
-use super::run::{
-    compute_units, prepare_out_dir, reduce_job, BakeError, BakeReport, Prepared, Status, Writer,
-    BAKER,
-};
-use super::shard_file::{self, ReadError, ShardFile, ShardHeader};
-use super::tables::Table;
-use super::units::{fixed_res, plan_units, shard_range, total_cost, Unit};
-use super::verify::HeldOut;
+use super::compute::parts::{check_material, check_part, part_keys, Part};
+use super::compute::units::{fixed_res, plan_units, shard_range, total_cost, Unit};
+use super::compute::verify::HeldOut;
+use super::compute::{compute_units, reduce_job};
+use super::output::shard_file::{self, ReadError, ShardFile, ShardHeader};
+use super::output::writer::{prepare_out_dir, BakeReport, MaterialReport, Status, Writer};
+use super::plan::Prepared;
+use super::table::Table;
+use super::types::{BakeError, BAKER};
 use crate::io::atomic::write_atomic;
 
 /// Options of one shard's bake.
@@ -78,7 +78,7 @@ pub struct ShardReport {
     pub units: [usize; 2],
     pub units_total: usize,
     /// Estimated cost of this shard's units and of the whole bake, seconds of one thread of
-    /// the reference machine (`bake::units`).
+    /// the reference machine (`bake::compute::units`).
     pub estimated_seconds: f64,
     pub estimated_seconds_total: f64,
     pub materials: Vec<ShardMaterial>,
@@ -117,11 +117,9 @@ pub fn bake_shard(manifest_path: &Path, opts: &ShardOptions) -> Result<ShardRepo
     }
     let mut records = Vec::new();
     let mut materials = Vec::new();
-    let mut k = 0;
-    while k < mine.len() {
-        let job = mine[k].job;
-        let end = k + mine[k..].iter().take_while(|u| u.job == job).count();
-        let kinds: Vec<_> = mine[k..end].iter().map(|u| u.kind).collect();
+    for run in mine.chunk_by(|a, b| a.job == b.job) {
+        let job = run[0].job;
+        let kinds: Vec<_> = run.iter().map(|u| u.kind).collect();
         let tm = Instant::now();
         let parts = compute_units(&prepared.jobs[job], &kinds)?;
         materials.push(ShardMaterial {
@@ -131,7 +129,6 @@ pub fn bake_shard(manifest_path: &Path, opts: &ShardOptions) -> Result<ShardRepo
             seconds: tm.elapsed().as_secs_f64(),
         });
         records.extend(parts.into_iter().map(|p| (job, p)));
-        k = end;
     }
     let file = ShardFile {
         header: ShardHeader {
@@ -218,7 +215,7 @@ pub struct MergeReport {
     pub manifest: String,
     pub manifest_hash: String,
     pub shards: Vec<PathBuf>,
-    pub materials: Vec<super::run::MaterialReport>,
+    pub materials: Vec<MaterialReport>,
     pub seconds: f64,
 }
 
@@ -316,13 +313,9 @@ pub fn merge(paths: &[PathBuf], out_dir: &Path) -> Result<MergeReport, MergeErro
         }
         let mine = &units[range];
         let mut expected = Vec::new();
-        let mut j = 0;
-        while j < mine.len() {
-            let job = mine[j].job;
-            let end = j + mine[j..].iter().take_while(|u| u.job == job).count();
-            let kinds: Vec<_> = mine[j..end].iter().map(|u| u.kind).collect();
-            expected.extend(part_keys(&kinds).into_iter().map(|key| (job, key)));
-            j = end;
+        for run in mine.chunk_by(|a, b| a.job == b.job) {
+            let kinds: Vec<_> = run.iter().map(|u| u.kind).collect();
+            expected.extend(part_keys(&kinds).into_iter().map(|key| (run[0].job, key)));
         }
         let found: Vec<_> = s.records.iter().map(|(job, p)| (*job, p.key())).collect();
         if found != expected {

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::bake::run::{bake, BakeOptions, Prepared, Status};
+use crate::bake::output::writer::Status;
+use crate::bake::plan::Prepared;
+use crate::bake::run::{bake_file, BakeOptions};
 use crate::bake::shard::{bake_shard, shard_file_name, ShardOptions};
 
 #[derive(Args, Debug)]
@@ -111,7 +113,7 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
         return run_shard(&args, index, count);
     }
     let started = std::time::Instant::now();
-    let report = bake(
+    let report = bake_file(
         &args.manifest,
         &BakeOptions {
             out: args.out.clone(),

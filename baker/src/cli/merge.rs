@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::bake::run::Status;
+use crate::bake::output::writer::Status;
 use crate::bake::shard::merge;
 
 #[derive(Args, Debug)]

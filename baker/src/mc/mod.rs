@@ -181,15 +181,6 @@ impl McResult {
         2.0 * (2.0 / self.config.bins_theta_o as f64)
             * (core::f64::consts::PI / self.config.bins_phi as f64)
     }
-    /// The histogram bin (k, j) that holds (sin θo, φ) (φ folded by |·|).
-    pub fn bin_of(&self, sin_theta_o: f64, phi: f64) -> (usize, usize) {
-        bin_index(
-            sin_theta_o,
-            phi.abs(),
-            self.config.bins_theta_o,
-            self.config.bins_phi,
-        )
-    }
     /// Σ_p albedo_p, RGB.
     pub fn total_albedo(&self) -> [f64; 3] {
         let mut t = [0.0; 3];

@@ -110,7 +110,7 @@ pub trait FiberModel: Send + Sync {
     }
     /// The model's own lobe-form parameters at (θi, φ), for models built as N·M_c (deon14).
     /// `None` for models that are not; the baker then moment-matches them
-    /// ([`crate::bake::moments`]).
+    /// ([`crate::bake::compute::moments`]).
     fn lobe_params(&self, _theta_i: f64, _phi: f64) -> Option<[LobeParams; 4]> {
         None
     }

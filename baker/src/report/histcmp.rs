@@ -7,7 +7,7 @@
 //! (sin θo, φ) per cell (exact for polynomials of degree 5 in each variable), so that both
 //! sides are averages over the same cells and a lobe narrower than a bin is not misjudged.
 //!
-//! The error figure is the S-weighted relative L2 norm of `bake::verify` on the bin grid,
+//! The error figure is the S-weighted relative L2 norm of `bake::compute::verify` on the bin grid,
 //!
 //!   ε² = Σ_b Ω_b [(X_b − Ŝ_b)² − σ_b²] / S̄_b  /  Σ_b Ω_b Ŝ_b,   S̄_b = (X_b + Ŝ_b)/2,
 //!

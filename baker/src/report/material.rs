@@ -10,9 +10,9 @@ use super::compare::{contender, lobe_error, model_at, model_values};
 use super::histcmp::{
     bin_average, bin_moments, mc_values, select, z_scores, BinValues, McError, ZScores,
 };
+use crate::bake::compute::verify::{held_out_error_n, HeldOut};
 use crate::bake::manifest::Source;
 use crate::bake::plan::Job;
-use crate::bake::verify::{held_out_error_n, HeldOut};
 use crate::mc::fit::fit_lobe;
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::registry::ModelKind;
@@ -202,8 +202,8 @@ pub fn section(
         source,
     };
     let (source_name, analytic_kind) = match job.source {
-        Source::Analytic(k) => (k.name().to_string(), k),
-        Source::Mc => ("mc".to_string(), ModelKind::Deon14),
+        Source::Analytic(k) => (job.source.name().to_string(), k),
+        Source::Mc => (job.source.name().to_string(), ModelKind::Deon14),
     };
     let source = match job.source {
         Source::Analytic(k) => Some(k),

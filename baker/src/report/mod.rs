@@ -22,9 +22,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::bake::manifest::{Manifest, Source};
-use crate::bake::plan::plan;
-use crate::bake::run::{bake, BakeOptions};
+use crate::bake::manifest::Source;
+use crate::bake::plan::Prepared;
 
 pub use write::write_report;
 
@@ -60,7 +59,7 @@ pub struct Report {
     pub effort: Effort,
     pub machine: machine::Machine,
     pub settings: Settings,
-    pub bake: crate::bake::run::BakeReport,
+    pub bake: crate::bake::output::writer::BakeReport,
     pub materials: Vec<material::MaterialSection>,
     pub claim: Vec<claim::ClaimRow>,
     pub claim_grid: claim::ClaimGrid,
@@ -157,7 +156,7 @@ impl Settings {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     #[error(transparent)]
-    Bake(#[from] crate::bake::run::BakeError),
+    Bake(#[from] crate::bake::types::BakeError),
     #[error("reading {path}: {source}")]
     Read {
         path: String,
@@ -188,20 +187,9 @@ pub fn measure(manifest_path: &Path, opts: &ReportOptions) -> Result<Report, Rep
     let settings = Settings::new(opts.effort);
     let grid = Settings::claim_grid(opts.effort);
     let tables_dir = opts.out.join("tables");
-    let baked = bake(
-        manifest_path,
-        &BakeOptions {
-            out: Some(tables_dir.clone()),
-            progress: opts.progress,
-        },
-    )?;
-    let shown = manifest_path.display().to_string();
-    let text = std::fs::read_to_string(manifest_path).map_err(|source| ReportError::Read {
-        path: shown.clone(),
-        source,
-    })?;
-    let manifest = Manifest::parse(&text, &shown).map_err(crate::bake::run::BakeError::from)?;
-    let jobs = plan(&manifest, &text, &shown).map_err(crate::bake::run::BakeError::from)?;
+    let prepared = Prepared::read(manifest_path)?;
+    let baked = crate::bake::bake(&prepared, &tables_dir, opts.progress)?;
+    let Prepared { shown, jobs, .. } = prepared;
     // One line per phase on stderr (a report takes minutes; CI logs show where).
     let t0 = std::time::Instant::now();
     let say = |what: &str| eprintln!("report: {what} ({:.1} s)", t0.elapsed().as_secs_f64());

@@ -11,11 +11,12 @@ use serde::Serialize;
 
 use super::histcmp::{bin_average, mc_values, relative_l2, select};
 use super::material::MODELS;
+use crate::bake::compute::compute;
+use crate::bake::compute::verify::{held_out_error_n, HeldOut};
 use crate::bake::manifest::Representation;
 use crate::bake::plan::{Job, ResolutionChoice};
-use crate::bake::run::build_flut;
-use crate::bake::tables::{compute, Res};
-use crate::bake::verify::{held_out_error_n, HeldOut};
+use crate::bake::table::build_flut;
+use crate::bake::types::Res;
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::FiberModel;
 use fiberlut::rng::SplitMix64;

@@ -475,7 +475,7 @@ fn albedo_override_matches_integrate_albedo() {
                 PI * (k + 1) as f64 / panels as f64,
             );
             for (phi, w) in gl.mapped(a, b) {
-                let mo = crate::bake::moments::lobe_moments(&m, ti, phi);
+                let mo = crate::bake::compute::moments::lobe_moments(&m, ti, phi);
                 for p in 0..4 {
                     q[p] += mo[p].n * (2.0 * w);
                 }

@@ -16,8 +16,8 @@
 use fiberlut::rng::SplitMix64;
 use fiberlut::{Lod, Lut, Query};
 
-use super::manifest::Source;
-use super::plan::Job;
+use crate::bake::manifest::Source;
+use crate::bake::plan::Job;
 use crate::model::registry::{build, ModelOptions};
 
 /// The held-out comparison of one table.

@@ -1,10 +1,10 @@
 //! Tables from the Monte Carlo ground truth (docs/theory.md §2.6).
 //!
-//! One simulation per (parameter node, θi node) row, run as its 64 path batches (the work units
-//! of `bake::units`, reduced in batch order by `bake::parts`), with φ bins laid out so that every table
-//! node gets its own bin centred on it: the simulation uses 2(n_φ − 1) half-width bins over
-//! [0, π], and node j collects half-bins 2j − 1 and 2j (the end nodes one half-bin each).
-//! Lobe form: per node, N_p is the bin's albedo per unit φ and (θcone, v) the exact moment
+//! One simulation per (parameter node, θi node) row, run as its 64 path batches (the work
+//! units of [`super::units`], their sums ([`McSums`]) reduced in batch order by
+//! [`super::parts`]), with φ bins laid out so that every table node gets its own bin centred
+//! on it: the simulation uses 2(n_φ − 1) half-width bins over [0, π], and node j collects
+//! half-bins 2j − 1 and 2j (the end nodes one half-bin each). Lobe form: per node, N_p is the bin's albedo per unit φ and (θcone, v) the exact moment
 //! fit of its sin-moments (the "MC-fitted" lobes). Dense form: S_p per (sin θo, φ) node is the
 //! histogram value of the bin centred on it, built the same way in sin θo.
 //!
@@ -14,12 +14,64 @@
 use fiberlut::longitudinal::fit_moments;
 use fiberlut::Rgb;
 
-use super::manifest::Representation;
-use super::parts::McSums;
-use super::plan::Job;
-use super::tables::{NodeValues, Res};
-use crate::mc::{hist_values, phi_bins, McConfig, PhiBin};
+use crate::bake::manifest::Representation;
+use crate::bake::plan::Job;
+use crate::bake::types::{NodeValues, Res};
+use crate::mc::{add3, add4, hist_values, phi_bins, McConfig, PhiBin};
 use crate::model::LobeParams;
+
+/// The Monte Carlo sums a table needs from a run (a projection of [`crate::mc::Tally`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum McSums {
+    /// Lobe form: the φ sums (layout of `Tally::phi_w` and `Tally::phi_m`).
+    Lobe {
+        phi_w: Vec<[f64; 3]>,
+        phi_m: Vec<[f64; 4]>,
+    },
+    /// Dense form: the histogram sums (layout of `Tally::hist`).
+    Dense { hist: Vec<[f64; 3]> },
+}
+
+impl McSums {
+    pub(super) fn of(t: crate::mc::Tally, representation: Representation) -> McSums {
+        match representation {
+            Representation::Lobe => McSums::Lobe {
+                phi_w: t.phi_w,
+                phi_m: t.phi_m,
+            },
+            Representation::Dense => McSums::Dense { hist: t.hist },
+        }
+    }
+
+    /// self += o, element by element (the additions of `Tally::add`); false when the layouts
+    /// differ.
+    pub(super) fn add(&mut self, o: &McSums) -> bool {
+        match (self, o) {
+            (
+                McSums::Lobe { phi_w, phi_m },
+                McSums::Lobe {
+                    phi_w: w2,
+                    phi_m: m2,
+                },
+            ) if phi_w.len() == w2.len() && phi_m.len() == m2.len() => {
+                for (a, b) in phi_w.iter_mut().zip(w2) {
+                    add3(a, b);
+                }
+                for (a, b) in phi_m.iter_mut().zip(m2) {
+                    add4(a, b);
+                }
+                true
+            }
+            (McSums::Dense { hist }, McSums::Dense { hist: h2 }) if hist.len() == h2.len() => {
+                for (a, b) in hist.iter_mut().zip(h2) {
+                    add3(a, b);
+                }
+                true
+            }
+            _ => false,
+        }
+    }
+}
 
 /// Largest |θi| simulated, radians (89.5°). A beam exactly along the axis meets the fiber at
 /// zero projected width, where S is only defined as a limit; the ±90° nodes take the values of

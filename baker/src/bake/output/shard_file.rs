@@ -36,8 +36,9 @@ use std::path::Path;
 
 use fiberlut::Rgb;
 
-use super::parts::{McSums, Part};
-use super::tables::{NodeValues, Res};
+use crate::bake::compute::mc_source::McSums;
+use crate::bake::compute::parts::Part;
+use crate::bake::types::{NodeValues, Res};
 use crate::model::LobeParams;
 
 /// First bytes of a shard file.
@@ -66,7 +67,7 @@ pub struct ShardHeader {
     /// Shard index I (0-based) and count N.
     pub index: u32,
     pub count: u32,
-    /// Units of the whole bake, and the units of this shard (`bake::units`).
+    /// Units of the whole bake, and the units of this shard (`bake::compute::units`).
     pub units_total: u64,
     pub unit_start: u64,
     pub unit_end: u64,

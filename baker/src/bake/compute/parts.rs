@@ -1,4 +1,4 @@
-//! Partial results of work units (`bake::units`) and their reduction to a material's node
+//! Partial results of work units ([`super::units`]) and their reduction to a material's node
 //! values: the one way every bake computes tables, whole or sharded.
 //!
 //! A run of consecutive units of one material becomes a list of [`Part`]s:
@@ -18,68 +18,16 @@
 use fiberlut::Angles;
 use rayon::prelude::*;
 
-use super::manifest::{Representation, Source};
-use super::mc_source;
+use super::mc_source::{self, McSums};
 use super::moments::lobe_form;
-use super::plan::Job;
-use super::tables::{param_combos, table_spec, NodeValues, Res, TableError};
 use super::units::UnitKind;
-use crate::mc::{add3, add4, Simulation, BATCHES};
+use crate::bake::manifest::{Representation, Source};
+use crate::bake::plan::Job;
+use crate::bake::table::table_spec;
+use crate::bake::types::{NodeValues, Res, TableError, TOLERANCE_LADDER};
+use crate::mc::{Simulation, BATCHES};
 use crate::model::registry::{build, ModelOptions};
 use crate::model::FiberModel;
-
-/// The Monte Carlo sums a table needs from a run (a projection of [`crate::mc::Tally`]).
-#[derive(Clone, Debug, PartialEq)]
-pub enum McSums {
-    /// Lobe form: the φ sums (layout of `Tally::phi_w` and `Tally::phi_m`).
-    Lobe {
-        phi_w: Vec<[f64; 3]>,
-        phi_m: Vec<[f64; 4]>,
-    },
-    /// Dense form: the histogram sums (layout of `Tally::hist`).
-    Dense { hist: Vec<[f64; 3]> },
-}
-
-impl McSums {
-    fn of(t: crate::mc::Tally, representation: Representation) -> McSums {
-        match representation {
-            Representation::Lobe => McSums::Lobe {
-                phi_w: t.phi_w,
-                phi_m: t.phi_m,
-            },
-            Representation::Dense => McSums::Dense { hist: t.hist },
-        }
-    }
-
-    /// self += o, element by element (the additions of `Tally::add`); false when the layouts
-    /// differ.
-    fn add(&mut self, o: &McSums) -> bool {
-        match (self, o) {
-            (
-                McSums::Lobe { phi_w, phi_m },
-                McSums::Lobe {
-                    phi_w: w2,
-                    phi_m: m2,
-                },
-            ) if phi_w.len() == w2.len() && phi_m.len() == m2.len() => {
-                for (a, b) in phi_w.iter_mut().zip(w2) {
-                    add3(a, b);
-                }
-                for (a, b) in phi_m.iter_mut().zip(m2) {
-                    add4(a, b);
-                }
-                true
-            }
-            (McSums::Dense { hist }, McSums::Dense { hist: h2 }) if hist.len() == h2.len() => {
-                for (a, b) in hist.iter_mut().zip(h2) {
-                    add3(a, b);
-                }
-                true
-            }
-            _ => false,
-        }
-    }
-}
 
 /// The partial result of a run of units.
 #[derive(Clone, Debug, PartialEq)]
@@ -203,7 +151,7 @@ pub fn compute(job: &Job, res: Res, kinds: &[UnitKind]) -> Result<Vec<Part>, Tab
     match job.source {
         Source::Analytic(kind) => {
             let spec = table_spec(job, res);
-            let combos = param_combos(job);
+            let combos = job.param_combos();
             // One model per parameter node this run touches.
             let mut models: Vec<Option<Box<dyn FiberModel>>> =
                 (0..combos.len()).map(|_| None).collect();
@@ -247,7 +195,7 @@ pub fn compute(job: &Job, res: Res, kinds: &[UnitKind]) -> Result<Vec<Part>, Tab
         }
         Source::Mc => {
             let spec = table_spec(job, res);
-            let combos = param_combos(job);
+            let combos = job.param_combos();
             let mut parts = Vec::with_capacity(keys.len());
             for key in keys {
                 let (combo, theta_i, start, end) = match key {
@@ -414,7 +362,7 @@ pub fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), Ta
 /// Reduce the row parts of every row of `job` at `res`, in canonical order, to the material's
 /// node values (builder order: parameter nodes, θi, then φ or θo × φ).
 pub fn assemble(job: &Job, res: Res, parts: Vec<Part>) -> Result<NodeValues, TableError> {
-    let combos = param_combos(job).len();
+    let combos = job.param_combos().len();
     let len = row_len(job, res);
     let mut rows: Vec<NodeValues> = Vec::with_capacity(combos * res.theta_i);
     let mut it = parts.into_iter().peekable();
@@ -511,8 +459,10 @@ pub fn check_part(job: &Job, res: Res, part: &Part) -> Result<(), TableError> {
 
 /// Check a whole-material part: a ladder rung's resolution and its node count.
 pub fn check_material(job: &Job, res: Res, values: &NodeValues) -> Result<(), TableError> {
-    let rungs = super::run::TOLERANCE_LADDER;
-    if !rungs.iter().any(|&r| super::units::ladder_res(r) == res) {
+    if !TOLERANCE_LADDER
+        .iter()
+        .any(|&r| super::units::ladder_res(r) == res)
+    {
         return Err(parts_error(
             job,
             format!(
@@ -524,7 +474,7 @@ pub fn check_material(job: &Job, res: Res, values: &NodeValues) -> Result<(), Ta
     check_values(
         job,
         values,
-        param_combos(job).len() * res.theta_i * row_len(job, res),
+        job.param_combos().len() * res.theta_i * row_len(job, res),
     )
 }
 
@@ -590,9 +540,9 @@ pub fn compute_all(job: &Job, res: Res) -> Result<NodeValues, TableError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bake::compute::units::{fixed_res, node_units};
     use crate::bake::manifest::Manifest;
     use crate::bake::plan::plan;
-    use crate::bake::units::{fixed_res, node_units};
     use crate::mc::simulate;
 
     fn job(text: &str) -> Job {

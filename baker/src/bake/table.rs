@@ -1,17 +1,14 @@
-//! Node values of a material's tables, computed in parallel from its source, and the table
-//! layout handed to the runtime's builder (the single writer of `.flut`).
-//!
-//! Every node value is computed independently of every other (in units, `bake::units`, whose
-//! partial results `bake::parts` reduces), and results are collected in node order (rayon's
-//! order-preserving `collect`), so the tables are bit-identical for any thread count.
+//! A material's table: its layout for the runtime's builder, its node values with the
+//! manifest's lobe selection applied, and its encoding as a `.flut` file by the builder (the
+//! single writer of `.flut`).
 
-use fiberlut::builder::{AxisSpec, MaterialSpec as TableSpec};
-use fiberlut::format::{Dtype, Param};
-use fiberlut::{Lobe, LobeMask, Rgb};
+use fiberlut::builder::{AxisSpec, LutBuilder, MaterialSpec as TableSpec};
+use fiberlut::format::{Dtype, Param, Provenance};
+use fiberlut::{AlignedBytes, Lobe, LobeMask, Rgb};
 
-use super::manifest::{LobeSelection, Source};
+use super::manifest::LobeSelection;
 use super::plan::Job;
-use crate::model::registry::ModelError;
+use super::types::{BakeError, NodeValues, Res, BAKER};
 use crate::model::LobeParams;
 
 /// A lobe whose albedo stays below this fraction of the total at every θi node (and every
@@ -20,24 +17,6 @@ pub const AUTO_LOBE_THRESHOLD: f64 = 1e-3;
 
 /// Largest finite f16 (values from 65520 up round to ∞).
 const F16_MAX: f64 = 65504.0;
-
-/// Resolution of one table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Res {
-    pub theta_i: usize,
-    pub phi: usize,
-    /// Dense form only.
-    pub theta_o: usize,
-}
-
-/// The computed node values of one material, in the builder's node order.
-#[derive(Clone, Debug, PartialEq)]
-pub enum NodeValues {
-    /// Per (params…, θi, φ) node, every lobe's N, cone and v.
-    Lobe(Vec<[LobeParams; 4]>),
-    /// Per (params…, θi, θo, φ) node, every lobe's S.
-    Dense(Vec<[Rgb<f64>; 4]>),
-}
 
 /// A material ready for the builder.
 #[derive(Clone, Debug)]
@@ -48,21 +27,6 @@ pub struct Table {
     pub dropped: Vec<Lobe>,
     /// Whether the dropped energy was folded into a kept residual lobe.
     pub folded: bool,
-}
-
-/// Why a table could not be computed.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    #[error("material '{material}': {source}")]
-    Model {
-        material: String,
-        source: ModelError,
-    },
-    #[error("material '{material}': {message}")]
-    Source { material: String, message: String },
-    /// Partial results that do not reduce to the material's table (a sharded bake).
-    #[error("material '{material}': {message}")]
-    Parts { material: String, message: String },
 }
 
 impl Table {
@@ -127,25 +91,9 @@ impl Table {
     }
 }
 
-/// Every combination of parameter-axis node indices, first axis slowest.
-pub fn param_combos(job: &Job) -> Vec<Vec<usize>> {
-    let mut combos = vec![Vec::new()];
-    for a in &job.axes {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| (0..a.nodes).map(move |k| [c.clone(), vec![k]].concat()))
-            .collect();
-    }
-    combos
-}
-
 /// The table layout for `job` at resolution `res`.
 pub fn table_spec(job: &Job, res: Res) -> TableSpec {
-    let model = match job.source {
-        Source::Analytic(k) => k.name().to_string(),
-        Source::Mc => "mc".to_string(),
-    };
-    let mut spec = TableSpec::new(&job.name, &model);
+    let mut spec = TableSpec::new(&job.name, job.source.name());
     spec.params = job.base.to_params();
     // Parameters baked as axes are recorded as [lo, hi] (docs/cli.md).
     for a in &job.axes {
@@ -178,18 +126,6 @@ pub fn table_spec(job: &Job, res: Res) -> TableSpec {
         .collect();
     spec.dtype = Dtype::F16;
     spec
-}
-
-/// Compute a material's table at resolution `res`: every row unit computed and reduced
-/// (`bake::parts`), then the lobe selection applied.
-pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
-    let values = super::parts::compute_all(job, res)?;
-    Ok(Table::with_lobes(
-        table_spec(job, res),
-        values,
-        &job.lobes,
-        res,
-    ))
 }
 
 /// Per-lobe albedo (mean of RGB) at every outer node (params…, θi) of a lobe-form table,
@@ -268,4 +204,47 @@ pub fn select_lobes(table: &mut Table, sel: &LobeSelection, res: Res) {
             }
         }
     }
+}
+
+/// Encode one material as a `.flut` file (loaded back by the builder as a check).
+pub fn build_flut(t: &Table, input_hash: &str) -> Result<AlignedBytes, BakeError> {
+    let mut b = LutBuilder::new(Provenance {
+        baker: BAKER.into(),
+        input_hash: input_hash.into(),
+    });
+    let err = |e: fiberlut::builder::BuildError| BakeError::Build {
+        material: t.spec.name.clone(),
+        message: e.to_string(),
+    };
+    let n_phi = t.spec.phi_nodes as usize;
+    let n_to = t.spec.theta_o_nodes as usize;
+    let n_ti = t.spec.theta_i.nodes as usize;
+    let param_nodes: Vec<usize> = t.spec.param_axes.iter().map(|a| a.nodes as usize).collect();
+    let outer = |idx: &fiberlut::builder::NodeIndex| {
+        let mut o = 0usize;
+        for (a, n) in param_nodes.iter().enumerate() {
+            o = o * n + idx.params[a];
+        }
+        o * n_ti + idx.theta_i
+    };
+    match &t.values {
+        NodeValues::Lobe(v) => {
+            b.add_lobe_material(&t.spec, |p| {
+                let r = &v[outer(&p.index) * n_phi + p.index.phi];
+                r.map(|l| fiberlut::builder::LobeNode {
+                    n: l.n,
+                    theta_cone: l.cone,
+                    v: l.v,
+                })
+            })
+            .map_err(err)?;
+        }
+        NodeValues::Dense(v) => {
+            b.add_dense_material(&t.spec, |p| {
+                v[(outer(&p.index) * n_to + p.index.theta_o) * n_phi + p.index.phi]
+            })
+            .map_err(err)?;
+        }
+    }
+    b.to_aligned().map_err(err)
 }

@@ -16,15 +16,14 @@
 //! Shard I of N gets the contiguous run of units whose cost midpoints fall in
 //! [I·C/N, (I+1)·C/N), C the total cost: a function of the manifest and N only, computed in
 //! integers, so every machine agrees. Contiguity means a shard splits at most two
-//! (θi node) rows into path batches, which keeps shard files small (`bake::parts`).
+//! (θi node) rows into path batches, which keeps shard files small ([`super::parts`]).
 
 use core::ops::Range;
 
-use super::manifest::{Representation, Source};
-use super::plan::{Job, ResolutionChoice};
-use super::run::TOLERANCE_LADDER;
-use super::tables::{param_combos, Res};
 use super::verify::HELD_OUT_POINTS;
+use crate::bake::manifest::{Representation, Source};
+use crate::bake::plan::{Job, ResolutionChoice};
+use crate::bake::types::{Res, TOLERANCE_LADDER};
 use crate::mc::BATCHES;
 use crate::model::registry::ModelKind;
 
@@ -105,7 +104,7 @@ pub fn ladder_res((theta_i, phi): (usize, usize)) -> Res {
 
 /// The units of one material at resolution `res`, in canonical order (no ladder).
 pub fn node_units(job: &Job, res: Res) -> Vec<UnitKind> {
-    let combos = param_combos(job).len();
+    let combos = job.param_combos().len();
     let mut v = Vec::new();
     for combo in 0..combos {
         for theta_i in 0..res.theta_i {
@@ -153,7 +152,7 @@ fn row_cost(job: &Job, res: Res, kind: UnitKind) -> u64 {
 pub fn cost(job: &Job, kind: UnitKind) -> u64 {
     match kind {
         UnitKind::Ladder => {
-            let combos = param_combos(job).len() as u64;
+            let combos = job.param_combos().len() as u64;
             let held_out = match job.source {
                 Source::Analytic(k) => 4 * HELD_OUT_POINTS as u64 * dense_node_ns(k),
                 Source::Mc => 0,
