@@ -1,58 +1,74 @@
 //! A one-material table baked in-process from parameters, through exactly the path
-//! `fiberlut bake` takes (manifest text → plan → node values → builder).
+//! `fiberlut bake` takes (manifest entry → plan → node values → builder).
+
+use toml::Spanned;
+
+use super::compute::compute;
+use super::manifest::{Manifest, MaterialSpec, Output, ParamValue, Resolution, Source};
+use super::plan::plan;
+use super::table::build_flut;
+use super::types::Res;
+use crate::model::registry::ModelKind;
+use crate::FiberParams;
 
 /// Bake a one-material table of `kind` at `params` through the baker's own path (manifest
-/// text → plan → node values → builder), at a small resolution: `theta_i` × `phi` nodes
+/// entry → plan → node values → builder), at a small resolution: `theta_i` × `phi` nodes
 /// (× `theta_o` for the dense form). Used to stress tables at extreme parameters and by the
 /// renderer's table panel.
 pub fn model_table(
-    kind: crate::model::registry::ModelKind,
-    params: &crate::FiberParams,
+    kind: ModelKind,
+    params: &FiberParams,
     form: fiberlut::Representation,
     theta_i: usize,
     phi: usize,
     theta_o: usize,
 ) -> Result<fiberlut::AlignedBytes, String> {
-    use super::{compute::compute, manifest::Manifest, plan::plan, table::build_flut, types::Res};
-    let p = params;
-    let text = format!(
-        "[[material]]\nname = \"stress\"\nmodel = \"{}\"\nrepresentation = \"{}\"\n\
-         eta = {:?}\nbeta = {:?}\nbeta_m = {:?}\nbeta_n = {:?}\nalpha = {:?}\n\
-         sigma_a = [{:?}, {:?}, {:?}]\nresolution = {{ theta_i = {theta_i}, phi = {phi}{} }}\n",
-        kind.name(),
-        form.name(),
-        p.eta,
-        p.beta,
-        p.beta_m,
-        p.beta_n,
-        p.alpha.to_degrees(),
-        p.sigma_a.0[0],
-        p.sigma_a.0[1],
-        p.sigma_a.0[2],
-        match form {
-            fiberlut::Representation::Lobe => String::new(),
-            fiberlut::Representation::Dense => format!(", theta_o = {theta_o}"),
-        },
-    );
-    // Manifests reject a parameter the model does not read: drop the unread roughness.
-    let text: String = text
-        .lines()
-        .filter(|l| {
-            let key = l.split(" =").next().unwrap_or("");
-            !matches!(key, "beta" | "beta_m" | "beta_n") || kind.roughness_params().contains(&key)
-        })
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let m = Manifest::parse(&text, "stress").map_err(|e| e.to_string())?;
-    let jobs = plan(&m, &text, "stress").map_err(|e| e.to_string())?;
-    let t = compute(
-        &jobs[0],
-        Res {
+    // Manifests reject a parameter the model does not read: leave out the unread roughness.
+    let rough = |name: &str, v: f64| {
+        kind.roughness_params()
+            .contains(&name)
+            .then(|| at(ParamValue::Fixed(v)))
+    };
+    let dense = form == fiberlut::Representation::Dense;
+    let spec = MaterialSpec {
+        name: at("stress".to_string()),
+        model: at(Source::Analytic(kind)),
+        representation: form,
+        eta: Some(at(ParamValue::Fixed(params.eta))),
+        beta: rough("beta", params.beta),
+        beta_m: rough("beta_m", params.beta_m),
+        beta_n: rough("beta_n", params.beta_n),
+        alpha: Some(at(ParamValue::Fixed(params.alpha.to_degrees()))),
+        sigma_a: Some(at(params.sigma_a.0)),
+        eumelanin: None,
+        pheomelanin: None,
+        color: None,
+        resolution: Some(at(Resolution {
             theta_i,
             phi,
-            theta_o,
-        },
-    )
-    .map_err(|e| e.to_string())?;
+            theta_o: dense.then_some(theta_o),
+        })),
+        tolerance: None,
+        lobes: Default::default(),
+        paths: None,
+        seed: None,
+        scattering: None,
+    };
+    let m = Manifest {
+        output: Output::default(),
+        materials: vec![at(spec)],
+    };
+    let jobs = plan(&m, "", "stress").map_err(|e| e.to_string())?;
+    let res = Res {
+        theta_i,
+        phi,
+        theta_o,
+    };
+    let t = compute(&jobs[0], res).map_err(|e| e.to_string())?;
     build_flut(&t, "").map_err(|e| e.to_string())
+}
+
+/// A manifest value with no place in a manifest's text.
+fn at<T>(v: T) -> Spanned<T> {
+    Spanned::new(0..0, v)
 }
