@@ -251,7 +251,7 @@ pub struct Prepared {
     pub text: String,
     /// The manifest's path as shown in messages.
     pub shown: String,
-    /// The `[output] dir` of the manifest.
+    /// The `[output] dir` of the manifest (read from a file: joined to the file's folder).
     pub output_dir: PathBuf,
     pub jobs: Vec<Job>,
     /// Requested formats, sorted and deduplicated.
@@ -265,7 +265,9 @@ impl Prepared {
             path: path.display().to_string(),
             source,
         })?;
-        Prepared::from_text(text, path.display().to_string())
+        let mut p = Prepared::from_text(text, path.display().to_string())?;
+        p.output_dir = path.parent().unwrap_or(Path::new(".")).join(&p.output_dir);
+        Ok(p)
     }
 
     /// Resolve a manifest's text (`shown` names it in errors).

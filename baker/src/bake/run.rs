@@ -1,29 +1,20 @@
 //! `fiberlut bake MANIFEST`: the manifest file read and resolved, then baked whole into its
 //! output folder by [`super::bake`].
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::output::writer::BakeReport;
 use super::plan::Prepared;
 use super::types::BakeError;
 
-/// Options of one bake.
-#[derive(Clone, Debug, Default)]
-pub struct BakeOptions {
-    /// Output folder overriding the manifest's `[output] dir`.
-    pub out: Option<PathBuf>,
-    /// Show a progress bar (only drawn when stderr is a terminal).
-    pub progress: bool,
-}
-
-/// Bake the manifest file at `manifest_path` into `opts.out`, else into its `[output] dir`
-/// (relative to the manifest's folder).
-pub fn bake_file(manifest_path: &Path, opts: &BakeOptions) -> Result<BakeReport, BakeError> {
+/// Bake the manifest file at `manifest_path` into `out`, else into its `[output] dir`
+/// (relative to the manifest's folder); `progress` shows a progress bar.
+pub fn bake_file(
+    manifest_path: &Path,
+    out: Option<&Path>,
+    progress: bool,
+) -> Result<BakeReport, BakeError> {
     let prepared = Prepared::read(manifest_path)?;
-    let base = manifest_path.parent().unwrap_or(Path::new("."));
-    let out_dir = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| base.join(&prepared.output_dir));
-    super::bake(&prepared, &out_dir, opts.progress)
+    let out_dir = out.unwrap_or(&prepared.output_dir);
+    super::bake(&prepared, out_dir, progress)
 }

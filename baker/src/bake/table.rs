@@ -44,24 +44,28 @@ impl Table {
             folded: false,
         };
         select_lobes(&mut table, lobes, res);
-        // f16 holds at most 65504. Extremely narrow lobes (β → 1e-4, η → 1) have peak values
-        // N or S above that; they used to fail the build with "a value overflows f16" (found
-        // by baker/tests/properties.rs). Store such a table in f32 instead: the format allows
-        // either, and every table that fits f16 keeps its bytes.
+        // f16 holds at most 65504, less than the peak N or S of extremely narrow lobes (β →
+        // 1e-4, η → 1): such a table is stored in f32 (the format allows either), and every
+        // table that fits f16 keeps its bytes.
         if table.max_stored_value() > F16_MAX {
             table.spec.dtype = Dtype::F32;
         }
         table
     }
 
-    /// The largest magnitude the builder will store (N or S of a kept lobe, or a cone).
-    /// Widths are stored as σ = √v ≤ [`fiberlut::format::SIGMA_MAX`], which fits f16.
-    pub fn max_stored_value(&self) -> f64 {
-        let kept: Vec<usize> = Lobe::ALL
+    /// Indices of the lobes the table keeps.
+    fn kept(&self) -> Vec<usize> {
+        Lobe::ALL
             .iter()
             .filter(|l| self.spec.lobes.contains(**l))
             .map(|l| l.index())
-            .collect();
+            .collect()
+    }
+
+    /// The largest magnitude the builder will store (N or S of a kept lobe, or a cone).
+    /// Widths are stored as σ = √v ≤ [`fiberlut::format::SIGMA_MAX`], which fits f16.
+    pub fn max_stored_value(&self) -> f64 {
+        let kept = self.kept();
         let rgb = |c: Rgb<f64>| c.0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         match &self.values {
             NodeValues::Lobe(v) => v
@@ -79,11 +83,7 @@ impl Table {
     /// channel instead of three.
     pub fn is_grey(&self) -> bool {
         let grey = |c: Rgb<f64>| c.0[0] as f32 == c.0[1] as f32 && c.0[1] as f32 == c.0[2] as f32;
-        let kept: Vec<usize> = Lobe::ALL
-            .iter()
-            .filter(|l| self.spec.lobes.contains(**l))
-            .map(|l| l.index())
-            .collect();
+        let kept = self.kept();
         match &self.values {
             NodeValues::Lobe(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p].n))),
             NodeValues::Dense(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p]))),
@@ -95,6 +95,10 @@ impl Table {
 pub fn table_spec(job: &Job, res: Res) -> TableSpec {
     let mut spec = TableSpec::new(&job.name, job.source.name());
     spec.params = job.base.to_params();
+    // θi nodes uniform in θi (the builder's default warp; see its docs).
+    spec.theta_i.nodes = res.theta_i as u32;
+    spec.phi_nodes = res.phi as u32;
+    spec.theta_o_nodes = res.theta_o as u32;
     // Parameters baked as axes are recorded as [lo, hi] (docs/cli.md).
     for a in &job.axes {
         let (lo, hi) = if a.name == "alpha" {
@@ -107,24 +111,9 @@ pub fn table_spec(job: &Job, res: Res) -> TableSpec {
         } else {
             spec.params.push(Param::new(a.name, &[lo, hi]));
         }
+        spec.param_axes
+            .push(AxisSpec::param(a.name, lo, hi, a.nodes as u32));
     }
-    // θi nodes uniform in θi (the builder's default warp; see its docs).
-    spec.theta_i.nodes = res.theta_i as u32;
-    spec.phi_nodes = res.phi as u32;
-    spec.theta_o_nodes = res.theta_o as u32;
-    spec.param_axes = job
-        .axes
-        .iter()
-        .map(|a| {
-            let (lo, hi) = if a.name == "alpha" {
-                (a.lo.to_radians(), a.hi.to_radians())
-            } else {
-                (a.lo, a.hi)
-            };
-            AxisSpec::param(a.name, lo, hi, a.nodes as u32)
-        })
-        .collect();
-    spec.dtype = Dtype::F16;
     spec
 }
 

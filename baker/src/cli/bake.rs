@@ -7,7 +7,7 @@ use clap::Args;
 
 use crate::bake::output::writer::Status;
 use crate::bake::plan::Prepared;
-use crate::bake::run::{bake_file, BakeOptions};
+use crate::bake::run::bake_file;
 use crate::bake::shard::{bake_shard, shard_file_name, ShardOptions};
 
 #[derive(Args, Debug)]
@@ -61,11 +61,7 @@ fn run_shard(args: &BakeArgs, index: usize, count: usize) -> anyhow::Result<()> 
         None => {
             let dir = match &args.out {
                 Some(d) => d.clone(),
-                None => {
-                    let p = Prepared::read(&args.manifest)?;
-                    let base = args.manifest.parent().unwrap_or(std::path::Path::new("."));
-                    base.join(&p.output_dir)
-                }
+                None => Prepared::read(&args.manifest)?.output_dir,
             };
             dir.join(shard_file_name(index, count))
         }
@@ -115,10 +111,8 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let report = bake_file(
         &args.manifest,
-        &BakeOptions {
-            out: args.out.clone(),
-            progress: std::io::stderr().is_terminal(),
-        },
+        args.out.as_deref(),
+        std::io::stderr().is_terminal(),
     )?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);

@@ -233,8 +233,8 @@ pub fn table_params(params: &[Param], path: &Path) -> Result<FiberParams, Render
 }
 
 /// A deon14 lobe table of `p`, baked in-process exactly as `fiberlut bake` bakes a
-/// `model = "deon14"` material at the default resolution (manifest → plan → compute::compute →
-/// build_flut). Returns the file bytes and the resolution (θi × φ nodes).
+/// `model = "deon14"` material at the default resolution (manifest entry → plan →
+/// compute::compute → build_flut). Returns the file bytes and the resolution (θi × φ nodes).
 pub fn bake_deon14_table(p: &FiberParams) -> Result<(AlignedBytes, (usize, usize)), RenderError> {
     let d = crate::bake::plan::DEFAULT_LOBE_RESOLUTION;
     let bytes = crate::bake::inline::model_table(

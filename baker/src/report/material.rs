@@ -201,14 +201,11 @@ pub fn section(
         name: name.clone(),
         source,
     };
-    let (source_name, analytic_kind) = match job.source {
-        Source::Analytic(k) => (job.source.name().to_string(), k),
-        Source::Mc => (job.source.name().to_string(), ModelKind::Deon14),
-    };
     let source = match job.source {
         Source::Analytic(k) => Some(k),
         Source::Mc => None,
     };
+    let analytic_kind = source.unwrap_or(ModelKind::Deon14);
     let analytic = contender(analytic_kind, source, &base).map_err(model_err)?;
     let models: Vec<(ModelKind, Box<dyn FiberModel>)> = MODELS
         .iter()
@@ -358,7 +355,7 @@ pub fn section(
 
     Ok(MaterialSection {
         name,
-        source: source_name,
+        source: job.source.name().to_string(),
         analytic: analytic.name().to_string(),
         params: base,
         axes_at_first_node: !job.axes.is_empty(),

@@ -43,6 +43,19 @@ impl McSums {
         }
     }
 
+    /// Sums of the same layout, all zero.
+    pub(super) fn zero_like(&self) -> McSums {
+        match self {
+            McSums::Lobe { phi_w, phi_m } => McSums::Lobe {
+                phi_w: vec![[0.0; 3]; phi_w.len()],
+                phi_m: vec![[0.0; 4]; phi_m.len()],
+            },
+            McSums::Dense { hist } => McSums::Dense {
+                hist: vec![[0.0; 3]; hist.len()],
+            },
+        }
+    }
+
     /// self += o, element by element (the additions of `Tally::add`); false when the layouts
     /// differ.
     pub(super) fn add(&mut self, o: &McSums) -> bool {

@@ -16,7 +16,7 @@ pub mod verify;
 use super::plan::{Job, ResolutionChoice};
 use super::table::{build_flut, table_spec, Table};
 use super::types::{BakeError, NodeValues, Res, TableError, TOLERANCE_LADDER};
-use parts::Part;
+use parts::{parts_error, Part};
 use units::{fixed_res, ladder_res, UnitKind};
 use verify::{held_out_error, HeldOut};
 
@@ -39,11 +39,7 @@ pub fn compute_units(job: &Job, kinds: &[UnitKind]) -> Result<Vec<Part>, BakeErr
         Some(res) => Ok(parts::compute(job, res, kinds)?),
         None => {
             if kinds != [UnitKind::Ladder] {
-                return Err(TableError::Parts {
-                    material: job.name.clone(),
-                    message: "a material with a tolerance is one unit".into(),
-                }
-                .into());
+                return Err(parts_error(job, "a material with a tolerance is one unit").into());
             }
             let (res, values) = ladder(job)?;
             Ok(vec![Part::Material { res, values }])
@@ -64,11 +60,8 @@ pub fn reduce_job(job: &Job, parts: Vec<Part>) -> Result<(Table, HeldOut), BakeE
                     (res, values)
                 }
                 _ => {
-                    return Err(TableError::Parts {
-                        material: job.name.clone(),
-                        message: "expected one whole-material part at a ladder resolution".into(),
-                    }
-                    .into())
+                    let message = "expected one whole-material part at a ladder resolution";
+                    return Err(parts_error(job, message).into());
                 }
             }
         }

@@ -260,32 +260,11 @@ fn run_reduced(sim: &Simulation, end: usize, representation: Representation) -> 
             .map(|&b| McSums::of(sim.batch(b, &|_| {}), representation))
             .collect();
         for s in sums {
-            match &mut total {
-                // From explicit zeros, as `simulate` does (0 + x is not x for x = −0).
-                None => {
-                    let mut z = zero_like(&s);
-                    z.add(&s);
-                    total = Some(z);
-                }
-                Some(t) => {
-                    t.add(&s);
-                }
-            }
+            // From explicit zeros, as `simulate` does (0 + x is not x for x = −0).
+            total.get_or_insert_with(|| s.zero_like()).add(&s);
         }
     }
     total.expect("at least one batch")
-}
-
-fn zero_like(s: &McSums) -> McSums {
-    match s {
-        McSums::Lobe { phi_w, phi_m } => McSums::Lobe {
-            phi_w: vec![[0.0; 3]; phi_w.len()],
-            phi_m: vec![[0.0; 4]; phi_m.len()],
-        },
-        McSums::Dense { hist } => McSums::Dense {
-            hist: vec![[0.0; 3]; hist.len()],
-        },
-    }
 }
 
 /// One analytic row: lobe form, every lobe's (N, θcone, v) at each φ node; dense form, S_p at
@@ -319,7 +298,7 @@ fn analytic_row(
     }
 }
 
-fn parts_error(job: &Job, message: impl Into<String>) -> TableError {
+pub(super) fn parts_error(job: &Job, message: impl Into<String>) -> TableError {
     TableError::Parts {
         material: job.name.clone(),
         message: message.into(),
@@ -335,28 +314,22 @@ fn row_len(job: &Job, res: Res) -> usize {
 }
 
 /// Check that `values` have the representation of `job` and `len` nodes.
-pub fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), TableError> {
-    let (ok, got) = match (job.representation, values) {
-        (Representation::Lobe, NodeValues::Lobe(v)) => (v.len() == len, v.len()),
-        (Representation::Dense, NodeValues::Dense(v)) => (v.len() == len, v.len()),
-        (_, NodeValues::Lobe(v)) => (false, v.len()),
-        (_, NodeValues::Dense(v)) => (false, v.len()),
+fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), TableError> {
+    let (form, got) = match values {
+        NodeValues::Lobe(v) => (Representation::Lobe, v.len()),
+        NodeValues::Dense(v) => (Representation::Dense, v.len()),
     };
-    if ok {
-        Ok(())
-    } else {
-        Err(parts_error(
-            job,
-            format!(
-                "expected {len} {} node values, got {got} {}",
-                job.representation.name(),
-                match values {
-                    NodeValues::Lobe(_) => "lobe",
-                    NodeValues::Dense(_) => "dense",
-                }
-            ),
-        ))
+    if form == job.representation && got == len {
+        return Ok(());
     }
+    Err(parts_error(
+        job,
+        format!(
+            "expected {len} {} node values, got {got} {}",
+            job.representation.name(),
+            form.name()
+        ),
+    ))
 }
 
 /// Reduce the row parts of every row of `job` at `res`, in canonical order, to the material's
@@ -509,24 +482,18 @@ fn check_sums(job: &Job, sums: &McSums, res: Res, here: &str) -> Result<(), Tabl
     }
 }
 
+/// The rows' node values one after another (their forms checked by `check_values`).
 fn concat(representation: Representation, rows: Vec<NodeValues>) -> NodeValues {
+    let (mut lobe, mut dense) = (Vec::new(), Vec::new());
+    for r in rows {
+        match r {
+            NodeValues::Lobe(v) => lobe.extend(v),
+            NodeValues::Dense(v) => dense.extend(v),
+        }
+    }
     match representation {
-        Representation::Lobe => NodeValues::Lobe(
-            rows.into_iter()
-                .flat_map(|r| match r {
-                    NodeValues::Lobe(v) => v,
-                    NodeValues::Dense(_) => unreachable!("checked by check_values"),
-                })
-                .collect(),
-        ),
-        Representation::Dense => NodeValues::Dense(
-            rows.into_iter()
-                .flat_map(|r| match r {
-                    NodeValues::Dense(v) => v,
-                    NodeValues::Lobe(_) => unreachable!("checked by check_values"),
-                })
-                .collect(),
-        ),
+        Representation::Lobe => NodeValues::Lobe(lobe),
+        Representation::Dense => NodeValues::Dense(dense),
     }
 }
 

@@ -1,5 +1,6 @@
-//! The writer of a bake's outputs: every material's files written, recorded in the cache and
-//! summarized (shared by a whole bake and a merge, so both write the same files).
+//! The writer of a bake's outputs: every material's files written in every requested format,
+//! recorded in the cache and summarized (shared by a whole bake and a merge, so both write
+//! the same files).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -7,13 +8,14 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::cache::{hash_hex, Cache, Entry, OutputRecord, CACHE_FILE};
-use super::write_outputs;
+use super::exr::write_table_exr;
 use crate::bake::compute::verify::HeldOut;
 use crate::bake::manifest::Format;
 use crate::bake::plan::Job;
-use crate::bake::table::Table;
+use crate::bake::table::{build_flut, Table};
 use crate::bake::types::{BakeError, NodeValues};
-use crate::io::atomic::remove_stale_temps;
+use crate::io::atomic::{remove_stale_temps, write_atomic};
+use crate::io::texture::{write_table_textures, Container};
 
 /// What happened to one material.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -186,6 +188,60 @@ impl<'a> Writer<'a> {
             materials: self.reports,
         })
     }
+}
+
+/// Write every requested format of one material; returns the file names and the `.flut` size.
+fn write_outputs(
+    dir: &Path,
+    job: &Job,
+    t: &Table,
+    formats: &[Format],
+    input_hash: &str,
+) -> Result<(Vec<String>, usize), BakeError> {
+    let flut = build_flut(t, input_hash)?;
+    let mut files = Vec::new();
+    let build_err = |message: String| BakeError::Build {
+        material: job.name.clone(),
+        message,
+    };
+    let write = |name: String, bytes: &[u8]| {
+        let p = dir.join(&name);
+        write_atomic(&p, bytes).map_err(|source| BakeError::Write {
+            path: p.display().to_string(),
+            source,
+        })?;
+        Ok::<_, BakeError>(name)
+    };
+    for f in formats {
+        match f {
+            Format::Flut => files.push(write(format!("{}.flut", job.name), flut.as_bytes())?),
+            Format::Exr => {
+                let name = format!("{}.exr", job.name);
+                write_table_exr(&dir.join(&name), flut.as_bytes())
+                    .map_err(|e| build_err(e.to_string()))?;
+                files.push(name);
+            }
+            Format::Dds | Format::Ktx2 => {
+                let c = match f {
+                    Format::Dds => Container::Dds,
+                    _ => Container::Ktx2,
+                };
+                let names = write_table_textures(dir, &job.name, flut.as_bytes(), c)
+                    .map_err(|e| build_err(e.to_string()))?;
+                files.extend(names);
+            }
+            Format::Bincode => {
+                #[cfg(feature = "bincode")]
+                {
+                    let bytes = super::bincode::encode(flut.as_bytes()).map_err(build_err)?;
+                    files.push(write(format!("{}.bincode", job.name), &bytes)?);
+                }
+                #[cfg(not(feature = "bincode"))]
+                return Err(BakeError::FormatUnavailable(*f));
+            }
+        }
+    }
+    Ok((files, flut.len()))
 }
 
 fn resolution_text(t: &Table) -> String {
