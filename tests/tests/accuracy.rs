@@ -1,11 +1,12 @@
 //! Accuracy of a baked table: a lobe-form table built from deon14 at the default resolution is
-//! within 0.5% (S-weighted relative L2, `fiberlut_bake::bake::verify`) of deon14 itself, at
-//! random θi and directions drawn from the table's sampler and the uniform sphere.
+//! within 0.5% (S-weighted relative L2, `fiberlut_bake::bake::compute::verify`) of deon14
+//! itself, at random θi and directions drawn from the table's sampler and the uniform sphere.
+use fiberlut_bake::bake::compute::compute;
+use fiberlut_bake::bake::compute::verify::{held_out_error_n, HeldOut};
 use fiberlut_bake::bake::manifest::Manifest;
 use fiberlut_bake::bake::plan::plan;
-use fiberlut_bake::bake::run::build_flut;
-use fiberlut_bake::bake::tables::{compute, Res};
-use fiberlut_bake::bake::verify::{held_out_error_n, HeldOut};
+use fiberlut_bake::bake::table::build_flut;
+use fiberlut_bake::bake::types::Res;
 
 fn error_of(manifest: &str, res: Option<Res>) -> (f64, usize) {
     let m = Manifest::parse(manifest, "t.toml").unwrap();

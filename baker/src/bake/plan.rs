@@ -1,6 +1,7 @@
 //! Resolution of a manifest into bake jobs: defaults applied, parameters validated at every
 //! node of every parameter axis, absorption resolved, and each error located at the key's
-//! line and column.
+//! line and column; each job's input and content hashes; and [`Prepared`], a manifest read and
+//! resolved, which every bake starts from.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};

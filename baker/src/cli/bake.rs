@@ -7,7 +7,7 @@ use clap::Args;
 
 use crate::bake::output::writer::Status;
 use crate::bake::plan::Prepared;
-use crate::bake::run::bake_file;
+use crate::bake::run::{bake, BakeOptions};
 use crate::bake::shard::{bake_shard, shard_file_name, ShardOptions};
 
 #[derive(Args, Debug)]
@@ -109,10 +109,12 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
         return run_shard(&args, index, count);
     }
     let started = std::time::Instant::now();
-    let report = bake_file(
+    let report = bake(
         &args.manifest,
-        args.out.as_deref(),
-        std::io::stderr().is_terminal(),
+        &BakeOptions {
+            out: args.out.clone(),
+            progress: std::io::stderr().is_terminal(),
+        },
     )?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);

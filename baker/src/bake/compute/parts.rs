@@ -91,37 +91,32 @@ impl Part {
 
 /// The parts a run of consecutive units (in canonical order) produces.
 pub fn part_keys(kinds: &[UnitKind]) -> Vec<PartKey> {
+    // Consecutive batches of one row form one run.
+    let next_batch = |a: &UnitKind, b: &UnitKind| match *a {
+        UnitKind::Batch {
+            combo,
+            theta_i,
+            batch,
+        } => {
+            *b == UnitKind::Batch {
+                combo,
+                theta_i,
+                batch: batch + 1,
+            }
+        }
+        _ => false,
+    };
     let mut keys = Vec::new();
-    let mut k = 0;
-    while k < kinds.len() {
-        match kinds[k] {
-            UnitKind::Node { combo, theta_i } => {
-                keys.push(PartKey::Row { combo, theta_i });
-                k += 1;
-            }
-            UnitKind::Ladder => {
-                keys.push(PartKey::Material);
-                k += 1;
-            }
+    for run in kinds.chunk_by(next_batch) {
+        match run[0] {
+            UnitKind::Node { combo, theta_i } => keys.push(PartKey::Row { combo, theta_i }),
+            UnitKind::Ladder => keys.push(PartKey::Material),
             UnitKind::Batch {
                 combo,
                 theta_i,
                 batch,
             } => {
-                // The consecutive batches of this row.
-                let mut end = batch + 1;
-                k += 1;
-                while k < kinds.len()
-                    && kinds[k]
-                        == (UnitKind::Batch {
-                            combo,
-                            theta_i,
-                            batch: end,
-                        })
-                {
-                    end += 1;
-                    k += 1;
-                }
+                let end = batch + run.len();
                 if batch == 0 && end == BATCHES {
                     keys.push(PartKey::Row { combo, theta_i });
                 } else if batch == 0 {
