@@ -10,7 +10,7 @@ use super::compare::{contender, lobe_error, model_at, model_values};
 use super::histcmp::{
     bin_average, bin_moments, mc_values, select, z_scores, BinValues, McError, ZScores,
 };
-use crate::bake::compute::verify::{held_out_error_n, HeldOut};
+use crate::bake::compute::verify::pooled_error;
 use crate::bake::manifest::Source;
 use crate::bake::plan::Job;
 use crate::mc::fit::fit_lobe;
@@ -214,10 +214,7 @@ pub fn section(
         .map_err(model_err)?;
 
     let table_vs_source = if matches!(job.source, Source::Analytic(_)) {
-        let runs: Vec<HeldOut> = (0..4u64)
-            .map(|k| held_out_error_n(job, table_bytes, 0x5eed + k, cfg.held_out_points))
-            .collect();
-        HeldOut::pooled(&runs).relative_l2
+        pooled_error(job, table_bytes, cfg.held_out_points).relative_l2
     } else {
         None
     };

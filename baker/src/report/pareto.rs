@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::histcmp::{bin_average, mc_values, relative_l2, select};
 use super::material::MODELS;
 use crate::bake::compute::compute;
-use crate::bake::compute::verify::{held_out_error_n, HeldOut};
+use crate::bake::compute::verify::pooled_error;
 use crate::bake::manifest::Representation;
 use crate::bake::plan::{Job, ResolutionChoice};
 use crate::bake::table::build_flut;
@@ -183,9 +183,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
         let sample_ns = time_ns(cfg.timing_repeats, pts.len(), |i| {
             black_box(m.sample(&q, black_box(pts[i].theta_i as f32), us[i]));
         });
-        let runs: Vec<HeldOut> = (0..4u64)
-            .map(|k| held_out_error_n(&j, bytes.as_bytes(), 0x5eed + k, cfg.held_out_points))
-            .collect();
+        let error_vs_source = pooled_error(&j, bytes.as_bytes(), cfg.held_out_points).relative_l2;
         let f = super::material::table_values(m);
         points.push(ParetoPoint {
             kind: repr.name(),
@@ -193,7 +191,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
             bytes: Some(bytes.as_bytes().len()),
             eval_ns,
             sample_ns: Some(sample_ns),
-            error_vs_source: HeldOut::pooled(&runs).relative_l2,
+            error_vs_source,
             error_vs_mc: mean_mc_error(&mcs, &f),
         });
         progress();

@@ -18,7 +18,7 @@ use super::table::{build_flut, table_spec, Table};
 use super::types::{BakeError, NodeValues, Res, TableError, TOLERANCE_LADDER};
 use parts::{parts_error, Part};
 use units::{fixed_res, ladder_res, UnitKind};
-use verify::{held_out_error, HeldOut};
+use verify::{pooled_error, HeldOut, HELD_OUT_POINTS};
 
 /// Compute a material's table at resolution `res`: every row unit computed and reduced
 /// ([`parts`]), then the lobe selection applied.
@@ -89,17 +89,10 @@ fn ladder(job: &Job) -> Result<(Res, NodeValues), BakeError> {
     Ok(last.expect("the ladder is not empty"))
 }
 
-/// The table of `values` with the lobe selection applied, and its claimed error.
+/// The table of `values` with the lobe selection applied, and the error the summary claims
+/// for it.
 fn measured(job: &Job, res: Res, values: NodeValues) -> Result<(Table, HeldOut), BakeError> {
     let t = Table::with_lobes(table_spec(job, res), values, &job.lobes, res);
-    let e = claimed_error(job, build_flut(&t, "")?.as_bytes());
+    let e = pooled_error(job, build_flut(&t, "")?.as_bytes(), HELD_OUT_POINTS);
     Ok((t, e))
-}
-
-/// The error the summary claims: four independent held-out runs of 4096 points, pooled.
-fn claimed_error(job: &Job, bytes: &[u8]) -> HeldOut {
-    let runs: Vec<HeldOut> = (0..4u64)
-        .map(|k| held_out_error(job, bytes, 0x5eed + k))
-        .collect();
-    HeldOut::pooled(&runs)
 }

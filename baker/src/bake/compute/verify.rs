@@ -56,6 +56,15 @@ pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
     held_out_error_n(job, bytes, seed, HELD_OUT_POINTS)
 }
 
+/// The error a bake claims for a table: four independent held-out runs of `points`
+/// directions, pooled.
+pub fn pooled_error(job: &Job, bytes: &[u8], points: usize) -> HeldOut {
+    let runs: Vec<HeldOut> = (0..4u64)
+        .map(|k| held_out_error_n(job, bytes, 0x5eed + k, points))
+        .collect();
+    HeldOut::pooled(&runs)
+}
+
 /// [`held_out_error`] with `points` directions.
 pub fn held_out_error_n(job: &Job, bytes: &[u8], seed: u64, points: usize) -> HeldOut {
     let Source::Analytic(kind) = job.source else {

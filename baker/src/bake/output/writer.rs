@@ -71,10 +71,10 @@ pub fn prepare_out_dir(out_dir: &Path) -> Result<(), BakeError> {
 
 /// Writes materials' outputs and keeps the cache and the summary.
 pub struct Writer<'a> {
-    pub out_dir: PathBuf,
+    out_dir: PathBuf,
     formats: &'a [Format],
     cache: Cache,
-    pub reports: Vec<MaterialReport>,
+    reports: Vec<MaterialReport>,
 }
 
 impl<'a> Writer<'a> {
