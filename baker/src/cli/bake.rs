@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::bake::run::{bake, BakeOptions, Prepared, Status};
+use crate::bake::output::writer::Status;
+use crate::bake::plan::Prepared;
+use crate::bake::run::{bake, BakeOptions};
 use crate::bake::shard::{bake_shard, shard_file_name, ShardOptions};
 
 #[derive(Args, Debug)]
@@ -59,11 +61,7 @@ fn run_shard(args: &BakeArgs, index: usize, count: usize) -> anyhow::Result<()> 
         None => {
             let dir = match &args.out {
                 Some(d) => d.clone(),
-                None => {
-                    let p = Prepared::read(&args.manifest)?;
-                    let base = args.manifest.parent().unwrap_or(std::path::Path::new("."));
-                    base.join(&p.output_dir)
-                }
+                None => Prepared::read(&args.manifest)?.output_dir,
             };
             dir.join(shard_file_name(index, count))
         }

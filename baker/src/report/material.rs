@@ -10,9 +10,9 @@ use super::compare::{contender, lobe_error, model_at, model_values};
 use super::histcmp::{
     bin_average, bin_moments, mc_values, select, z_scores, BinValues, McError, ZScores,
 };
+use crate::bake::compute::verify::pooled_error;
 use crate::bake::manifest::Source;
 use crate::bake::plan::Job;
-use crate::bake::verify::{held_out_error_n, HeldOut};
 use crate::mc::fit::fit_lobe;
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::registry::ModelKind;
@@ -201,14 +201,11 @@ pub fn section(
         name: name.clone(),
         source,
     };
-    let (source_name, analytic_kind) = match job.source {
-        Source::Analytic(k) => (k.name().to_string(), k),
-        Source::Mc => ("mc".to_string(), ModelKind::Deon14),
-    };
     let source = match job.source {
         Source::Analytic(k) => Some(k),
         Source::Mc => None,
     };
+    let analytic_kind = source.unwrap_or(ModelKind::Deon14);
     let analytic = contender(analytic_kind, source, &base).map_err(model_err)?;
     let models: Vec<(ModelKind, Box<dyn FiberModel>)> = MODELS
         .iter()
@@ -217,10 +214,7 @@ pub fn section(
         .map_err(model_err)?;
 
     let table_vs_source = if matches!(job.source, Source::Analytic(_)) {
-        let runs: Vec<HeldOut> = (0..4u64)
-            .map(|k| held_out_error_n(job, table_bytes, 0x5eed + k, cfg.held_out_points))
-            .collect();
-        HeldOut::pooled(&runs).relative_l2
+        pooled_error(job, table_bytes, cfg.held_out_points).relative_l2
     } else {
         None
     };
@@ -358,7 +352,7 @@ pub fn section(
 
     Ok(MaterialSection {
         name,
-        source: source_name,
+        source: job.source.name().to_string(),
         analytic: analytic.name().to_string(),
         params: base,
         axes_at_first_node: !job.axes.is_empty(),

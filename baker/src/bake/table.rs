@@ -1,17 +1,14 @@
-//! Node values of a material's tables, computed in parallel from its source, and the table
-//! layout handed to the runtime's builder (the single writer of `.flut`).
-//!
-//! Every node value is computed independently of every other (in units, `bake::units`, whose
-//! partial results `bake::parts` reduces), and results are collected in node order (rayon's
-//! order-preserving `collect`), so the tables are bit-identical for any thread count.
+//! A material's table: its layout for the runtime's builder, its node values with the
+//! manifest's lobe selection applied, and its encoding as a `.flut` file by the builder (the
+//! single writer of `.flut`).
 
-use fiberlut::builder::{AxisSpec, MaterialSpec as TableSpec};
-use fiberlut::format::{Dtype, Param};
-use fiberlut::{Lobe, LobeMask, Rgb};
+use fiberlut::builder::{AxisSpec, LutBuilder, MaterialSpec as TableSpec};
+use fiberlut::format::{Dtype, Param, Provenance};
+use fiberlut::{AlignedBytes, Lobe, LobeMask, Rgb};
 
-use super::manifest::{LobeSelection, Source};
+use super::manifest::LobeSelection;
 use super::plan::Job;
-use crate::model::registry::ModelError;
+use super::types::{BakeError, NodeValues, Res, BAKER};
 use crate::model::LobeParams;
 
 /// A lobe whose albedo stays below this fraction of the total at every θi node (and every
@@ -20,24 +17,6 @@ pub const AUTO_LOBE_THRESHOLD: f64 = 1e-3;
 
 /// Largest finite f16 (values from 65520 up round to ∞).
 const F16_MAX: f64 = 65504.0;
-
-/// Resolution of one table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Res {
-    pub theta_i: usize,
-    pub phi: usize,
-    /// Dense form only.
-    pub theta_o: usize,
-}
-
-/// The computed node values of one material, in the builder's node order.
-#[derive(Clone, Debug, PartialEq)]
-pub enum NodeValues {
-    /// Per (params…, θi, φ) node, every lobe's N, cone and v.
-    Lobe(Vec<[LobeParams; 4]>),
-    /// Per (params…, θi, θo, φ) node, every lobe's S.
-    Dense(Vec<[Rgb<f64>; 4]>),
-}
 
 /// A material ready for the builder.
 #[derive(Clone, Debug)]
@@ -48,21 +27,6 @@ pub struct Table {
     pub dropped: Vec<Lobe>,
     /// Whether the dropped energy was folded into a kept residual lobe.
     pub folded: bool,
-}
-
-/// Why a table could not be computed.
-#[derive(Debug, thiserror::Error)]
-pub enum TableError {
-    #[error("material '{material}': {source}")]
-    Model {
-        material: String,
-        source: ModelError,
-    },
-    #[error("material '{material}': {message}")]
-    Source { material: String, message: String },
-    /// Partial results that do not reduce to the material's table (a sharded bake).
-    #[error("material '{material}': {message}")]
-    Parts { material: String, message: String },
 }
 
 impl Table {
@@ -80,24 +44,28 @@ impl Table {
             folded: false,
         };
         select_lobes(&mut table, lobes, res);
-        // f16 holds at most 65504. Extremely narrow lobes (β → 1e-4, η → 1) have peak values
-        // N or S above that; they used to fail the build with "a value overflows f16" (found
-        // by baker/tests/properties.rs). Store such a table in f32 instead: the format allows
-        // either, and every table that fits f16 keeps its bytes.
+        // f16 holds at most 65504, less than the peak N or S of extremely narrow lobes (β →
+        // 1e-4, η → 1): such a table is stored in f32 (the format allows either), and every
+        // table that fits f16 keeps its bytes.
         if table.max_stored_value() > F16_MAX {
             table.spec.dtype = Dtype::F32;
         }
         table
     }
 
-    /// The largest magnitude the builder will store (N or S of a kept lobe, or a cone).
-    /// Widths are stored as σ = √v ≤ [`fiberlut::format::SIGMA_MAX`], which fits f16.
-    pub fn max_stored_value(&self) -> f64 {
-        let kept: Vec<usize> = Lobe::ALL
+    /// Indices of the lobes the table keeps.
+    fn kept(&self) -> Vec<usize> {
+        Lobe::ALL
             .iter()
             .filter(|l| self.spec.lobes.contains(**l))
             .map(|l| l.index())
-            .collect();
+            .collect()
+    }
+
+    /// The largest magnitude the builder will store (N or S of a kept lobe, or a cone).
+    /// Widths are stored as σ = √v ≤ [`fiberlut::format::SIGMA_MAX`], which fits f16.
+    pub fn max_stored_value(&self) -> f64 {
+        let kept = self.kept();
         let rgb = |c: Rgb<f64>| c.0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         match &self.values {
             NodeValues::Lobe(v) => v
@@ -115,11 +83,7 @@ impl Table {
     /// channel instead of three.
     pub fn is_grey(&self) -> bool {
         let grey = |c: Rgb<f64>| c.0[0] as f32 == c.0[1] as f32 && c.0[1] as f32 == c.0[2] as f32;
-        let kept: Vec<usize> = Lobe::ALL
-            .iter()
-            .filter(|l| self.spec.lobes.contains(**l))
-            .map(|l| l.index())
-            .collect();
+        let kept = self.kept();
         match &self.values {
             NodeValues::Lobe(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p].n))),
             NodeValues::Dense(v) => v.iter().all(|n| kept.iter().all(|&p| grey(n[p]))),
@@ -127,26 +91,14 @@ impl Table {
     }
 }
 
-/// Every combination of parameter-axis node indices, first axis slowest.
-pub fn param_combos(job: &Job) -> Vec<Vec<usize>> {
-    let mut combos = vec![Vec::new()];
-    for a in &job.axes {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| (0..a.nodes).map(move |k| [c.clone(), vec![k]].concat()))
-            .collect();
-    }
-    combos
-}
-
 /// The table layout for `job` at resolution `res`.
 pub fn table_spec(job: &Job, res: Res) -> TableSpec {
-    let model = match job.source {
-        Source::Analytic(k) => k.name().to_string(),
-        Source::Mc => "mc".to_string(),
-    };
-    let mut spec = TableSpec::new(&job.name, &model);
+    let mut spec = TableSpec::new(&job.name, job.source.name());
     spec.params = job.base.to_params();
+    // θi nodes uniform in θi (the builder's default warp; see its docs).
+    spec.theta_i.nodes = res.theta_i as u32;
+    spec.phi_nodes = res.phi as u32;
+    spec.theta_o_nodes = res.theta_o as u32;
     // Parameters baked as axes are recorded as [lo, hi] (docs/cli.md).
     for a in &job.axes {
         let (lo, hi) = if a.name == "alpha" {
@@ -159,37 +111,10 @@ pub fn table_spec(job: &Job, res: Res) -> TableSpec {
         } else {
             spec.params.push(Param::new(a.name, &[lo, hi]));
         }
+        spec.param_axes
+            .push(AxisSpec::param(a.name, lo, hi, a.nodes as u32));
     }
-    // θi nodes uniform in θi (the builder's default warp; see its docs).
-    spec.theta_i.nodes = res.theta_i as u32;
-    spec.phi_nodes = res.phi as u32;
-    spec.theta_o_nodes = res.theta_o as u32;
-    spec.param_axes = job
-        .axes
-        .iter()
-        .map(|a| {
-            let (lo, hi) = if a.name == "alpha" {
-                (a.lo.to_radians(), a.hi.to_radians())
-            } else {
-                (a.lo, a.hi)
-            };
-            AxisSpec::param(a.name, lo, hi, a.nodes as u32)
-        })
-        .collect();
-    spec.dtype = Dtype::F16;
     spec
-}
-
-/// Compute a material's table at resolution `res`: every row unit computed and reduced
-/// (`bake::parts`), then the lobe selection applied.
-pub fn compute(job: &Job, res: Res) -> Result<Table, TableError> {
-    let values = super::parts::compute_all(job, res)?;
-    Ok(Table::with_lobes(
-        table_spec(job, res),
-        values,
-        &job.lobes,
-        res,
-    ))
 }
 
 /// Per-lobe albedo (mean of RGB) at every outer node (params…, θi) of a lobe-form table,
@@ -268,4 +193,47 @@ pub fn select_lobes(table: &mut Table, sel: &LobeSelection, res: Res) {
             }
         }
     }
+}
+
+/// Encode one material as a `.flut` file (loaded back by the builder as a check).
+pub fn build_flut(t: &Table, input_hash: &str) -> Result<AlignedBytes, BakeError> {
+    let mut b = LutBuilder::new(Provenance {
+        baker: BAKER.into(),
+        input_hash: input_hash.into(),
+    });
+    let err = |e: fiberlut::builder::BuildError| BakeError::Build {
+        material: t.spec.name.clone(),
+        message: e.to_string(),
+    };
+    let n_phi = t.spec.phi_nodes as usize;
+    let n_to = t.spec.theta_o_nodes as usize;
+    let n_ti = t.spec.theta_i.nodes as usize;
+    let param_nodes: Vec<usize> = t.spec.param_axes.iter().map(|a| a.nodes as usize).collect();
+    let outer = |idx: &fiberlut::builder::NodeIndex| {
+        let mut o = 0usize;
+        for (a, n) in param_nodes.iter().enumerate() {
+            o = o * n + idx.params[a];
+        }
+        o * n_ti + idx.theta_i
+    };
+    match &t.values {
+        NodeValues::Lobe(v) => {
+            b.add_lobe_material(&t.spec, |p| {
+                let r = &v[outer(&p.index) * n_phi + p.index.phi];
+                r.map(|l| fiberlut::builder::LobeNode {
+                    n: l.n,
+                    theta_cone: l.cone,
+                    v: l.v,
+                })
+            })
+            .map_err(err)?;
+        }
+        NodeValues::Dense(v) => {
+            b.add_dense_material(&t.spec, |p| {
+                v[(outer(&p.index) * n_to + p.index.theta_o) * n_phi + p.index.phi]
+            })
+            .map_err(err)?;
+        }
+    }
+    b.to_aligned().map_err(err)
 }

@@ -1,4 +1,4 @@
-//! Partial results of work units (`bake::units`) and their reduction to a material's node
+//! Partial results of work units ([`super::units`]) and their reduction to a material's node
 //! values: the one way every bake computes tables, whole or sharded.
 //!
 //! A run of consecutive units of one material becomes a list of [`Part`]s:
@@ -18,68 +18,16 @@
 use fiberlut::Angles;
 use rayon::prelude::*;
 
-use super::manifest::{Representation, Source};
-use super::mc_source;
+use super::mc_source::{self, McSums};
 use super::moments::lobe_form;
-use super::plan::Job;
-use super::tables::{param_combos, table_spec, NodeValues, Res, TableError};
 use super::units::UnitKind;
-use crate::mc::{add3, add4, Simulation, BATCHES};
+use crate::bake::manifest::{Representation, Source};
+use crate::bake::plan::Job;
+use crate::bake::table::table_spec;
+use crate::bake::types::{NodeValues, Res, TableError, TOLERANCE_LADDER};
+use crate::mc::{Simulation, BATCHES};
 use crate::model::registry::{build, ModelOptions};
 use crate::model::FiberModel;
-
-/// The Monte Carlo sums a table needs from a run (a projection of [`crate::mc::Tally`]).
-#[derive(Clone, Debug, PartialEq)]
-pub enum McSums {
-    /// Lobe form: the φ sums (layout of `Tally::phi_w` and `Tally::phi_m`).
-    Lobe {
-        phi_w: Vec<[f64; 3]>,
-        phi_m: Vec<[f64; 4]>,
-    },
-    /// Dense form: the histogram sums (layout of `Tally::hist`).
-    Dense { hist: Vec<[f64; 3]> },
-}
-
-impl McSums {
-    fn of(t: crate::mc::Tally, representation: Representation) -> McSums {
-        match representation {
-            Representation::Lobe => McSums::Lobe {
-                phi_w: t.phi_w,
-                phi_m: t.phi_m,
-            },
-            Representation::Dense => McSums::Dense { hist: t.hist },
-        }
-    }
-
-    /// self += o, element by element (the additions of `Tally::add`); false when the layouts
-    /// differ.
-    fn add(&mut self, o: &McSums) -> bool {
-        match (self, o) {
-            (
-                McSums::Lobe { phi_w, phi_m },
-                McSums::Lobe {
-                    phi_w: w2,
-                    phi_m: m2,
-                },
-            ) if phi_w.len() == w2.len() && phi_m.len() == m2.len() => {
-                for (a, b) in phi_w.iter_mut().zip(w2) {
-                    add3(a, b);
-                }
-                for (a, b) in phi_m.iter_mut().zip(m2) {
-                    add4(a, b);
-                }
-                true
-            }
-            (McSums::Dense { hist }, McSums::Dense { hist: h2 }) if hist.len() == h2.len() => {
-                for (a, b) in hist.iter_mut().zip(h2) {
-                    add3(a, b);
-                }
-                true
-            }
-            _ => false,
-        }
-    }
-}
 
 /// The partial result of a run of units.
 #[derive(Clone, Debug, PartialEq)]
@@ -143,37 +91,32 @@ impl Part {
 
 /// The parts a run of consecutive units (in canonical order) produces.
 pub fn part_keys(kinds: &[UnitKind]) -> Vec<PartKey> {
+    // Consecutive batches of one row form one run.
+    let next_batch = |a: &UnitKind, b: &UnitKind| match *a {
+        UnitKind::Batch {
+            combo,
+            theta_i,
+            batch,
+        } => {
+            *b == UnitKind::Batch {
+                combo,
+                theta_i,
+                batch: batch + 1,
+            }
+        }
+        _ => false,
+    };
     let mut keys = Vec::new();
-    let mut k = 0;
-    while k < kinds.len() {
-        match kinds[k] {
-            UnitKind::Node { combo, theta_i } => {
-                keys.push(PartKey::Row { combo, theta_i });
-                k += 1;
-            }
-            UnitKind::Ladder => {
-                keys.push(PartKey::Material);
-                k += 1;
-            }
+    for run in kinds.chunk_by(next_batch) {
+        match run[0] {
+            UnitKind::Node { combo, theta_i } => keys.push(PartKey::Row { combo, theta_i }),
+            UnitKind::Ladder => keys.push(PartKey::Material),
             UnitKind::Batch {
                 combo,
                 theta_i,
                 batch,
             } => {
-                // The consecutive batches of this row.
-                let mut end = batch + 1;
-                k += 1;
-                while k < kinds.len()
-                    && kinds[k]
-                        == (UnitKind::Batch {
-                            combo,
-                            theta_i,
-                            batch: end,
-                        })
-                {
-                    end += 1;
-                    k += 1;
-                }
+                let end = batch + run.len();
                 if batch == 0 && end == BATCHES {
                     keys.push(PartKey::Row { combo, theta_i });
                 } else if batch == 0 {
@@ -203,7 +146,7 @@ pub fn compute(job: &Job, res: Res, kinds: &[UnitKind]) -> Result<Vec<Part>, Tab
     match job.source {
         Source::Analytic(kind) => {
             let spec = table_spec(job, res);
-            let combos = param_combos(job);
+            let combos = job.param_combos();
             // One model per parameter node this run touches.
             let mut models: Vec<Option<Box<dyn FiberModel>>> =
                 (0..combos.len()).map(|_| None).collect();
@@ -247,7 +190,7 @@ pub fn compute(job: &Job, res: Res, kinds: &[UnitKind]) -> Result<Vec<Part>, Tab
         }
         Source::Mc => {
             let spec = table_spec(job, res);
-            let combos = param_combos(job);
+            let combos = job.param_combos();
             let mut parts = Vec::with_capacity(keys.len());
             for key in keys {
                 let (combo, theta_i, start, end) = match key {
@@ -312,32 +255,11 @@ fn run_reduced(sim: &Simulation, end: usize, representation: Representation) -> 
             .map(|&b| McSums::of(sim.batch(b, &|_| {}), representation))
             .collect();
         for s in sums {
-            match &mut total {
-                // From explicit zeros, as `simulate` does (0 + x is not x for x = −0).
-                None => {
-                    let mut z = zero_like(&s);
-                    z.add(&s);
-                    total = Some(z);
-                }
-                Some(t) => {
-                    t.add(&s);
-                }
-            }
+            // From explicit zeros, as `simulate` does (0 + x is not x for x = −0).
+            total.get_or_insert_with(|| s.zero_like()).add(&s);
         }
     }
     total.expect("at least one batch")
-}
-
-fn zero_like(s: &McSums) -> McSums {
-    match s {
-        McSums::Lobe { phi_w, phi_m } => McSums::Lobe {
-            phi_w: vec![[0.0; 3]; phi_w.len()],
-            phi_m: vec![[0.0; 4]; phi_m.len()],
-        },
-        McSums::Dense { hist } => McSums::Dense {
-            hist: vec![[0.0; 3]; hist.len()],
-        },
-    }
 }
 
 /// One analytic row: lobe form, every lobe's (N, θcone, v) at each φ node; dense form, S_p at
@@ -371,7 +293,7 @@ fn analytic_row(
     }
 }
 
-fn parts_error(job: &Job, message: impl Into<String>) -> TableError {
+pub(super) fn parts_error(job: &Job, message: impl Into<String>) -> TableError {
     TableError::Parts {
         material: job.name.clone(),
         message: message.into(),
@@ -387,34 +309,28 @@ fn row_len(job: &Job, res: Res) -> usize {
 }
 
 /// Check that `values` have the representation of `job` and `len` nodes.
-pub fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), TableError> {
-    let (ok, got) = match (job.representation, values) {
-        (Representation::Lobe, NodeValues::Lobe(v)) => (v.len() == len, v.len()),
-        (Representation::Dense, NodeValues::Dense(v)) => (v.len() == len, v.len()),
-        (_, NodeValues::Lobe(v)) => (false, v.len()),
-        (_, NodeValues::Dense(v)) => (false, v.len()),
+fn check_values(job: &Job, values: &NodeValues, len: usize) -> Result<(), TableError> {
+    let (form, got) = match values {
+        NodeValues::Lobe(v) => (Representation::Lobe, v.len()),
+        NodeValues::Dense(v) => (Representation::Dense, v.len()),
     };
-    if ok {
-        Ok(())
-    } else {
-        Err(parts_error(
-            job,
-            format!(
-                "expected {len} {} node values, got {got} {}",
-                job.representation.name(),
-                match values {
-                    NodeValues::Lobe(_) => "lobe",
-                    NodeValues::Dense(_) => "dense",
-                }
-            ),
-        ))
+    if form == job.representation && got == len {
+        return Ok(());
     }
+    Err(parts_error(
+        job,
+        format!(
+            "expected {len} {} node values, got {got} {}",
+            job.representation.name(),
+            form.name()
+        ),
+    ))
 }
 
 /// Reduce the row parts of every row of `job` at `res`, in canonical order, to the material's
 /// node values (builder order: parameter nodes, θi, then φ or θo × φ).
 pub fn assemble(job: &Job, res: Res, parts: Vec<Part>) -> Result<NodeValues, TableError> {
-    let combos = param_combos(job).len();
+    let combos = job.param_combos().len();
     let len = row_len(job, res);
     let mut rows: Vec<NodeValues> = Vec::with_capacity(combos * res.theta_i);
     let mut it = parts.into_iter().peekable();
@@ -511,8 +427,10 @@ pub fn check_part(job: &Job, res: Res, part: &Part) -> Result<(), TableError> {
 
 /// Check a whole-material part: a ladder rung's resolution and its node count.
 pub fn check_material(job: &Job, res: Res, values: &NodeValues) -> Result<(), TableError> {
-    let rungs = super::run::TOLERANCE_LADDER;
-    if !rungs.iter().any(|&r| super::units::ladder_res(r) == res) {
+    if !TOLERANCE_LADDER
+        .iter()
+        .any(|&r| super::units::ladder_res(r) == res)
+    {
         return Err(parts_error(
             job,
             format!(
@@ -524,7 +442,7 @@ pub fn check_material(job: &Job, res: Res, values: &NodeValues) -> Result<(), Ta
     check_values(
         job,
         values,
-        param_combos(job).len() * res.theta_i * row_len(job, res),
+        job.param_combos().len() * res.theta_i * row_len(job, res),
     )
 }
 
@@ -559,24 +477,18 @@ fn check_sums(job: &Job, sums: &McSums, res: Res, here: &str) -> Result<(), Tabl
     }
 }
 
+/// The rows' node values one after another (their forms checked by `check_values`).
 fn concat(representation: Representation, rows: Vec<NodeValues>) -> NodeValues {
+    let (mut lobe, mut dense) = (Vec::new(), Vec::new());
+    for r in rows {
+        match r {
+            NodeValues::Lobe(v) => lobe.extend(v),
+            NodeValues::Dense(v) => dense.extend(v),
+        }
+    }
     match representation {
-        Representation::Lobe => NodeValues::Lobe(
-            rows.into_iter()
-                .flat_map(|r| match r {
-                    NodeValues::Lobe(v) => v,
-                    NodeValues::Dense(_) => unreachable!("checked by check_values"),
-                })
-                .collect(),
-        ),
-        Representation::Dense => NodeValues::Dense(
-            rows.into_iter()
-                .flat_map(|r| match r {
-                    NodeValues::Dense(v) => v,
-                    NodeValues::Lobe(_) => unreachable!("checked by check_values"),
-                })
-                .collect(),
-        ),
+        Representation::Lobe => NodeValues::Lobe(lobe),
+        Representation::Dense => NodeValues::Dense(dense),
     }
 }
 
@@ -590,9 +502,9 @@ pub fn compute_all(job: &Job, res: Res) -> Result<NodeValues, TableError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bake::compute::units::{fixed_res, node_units};
     use crate::bake::manifest::Manifest;
     use crate::bake::plan::plan;
-    use crate::bake::units::{fixed_res, node_units};
     use crate::mc::simulate;
 
     fn job(text: &str) -> Job {

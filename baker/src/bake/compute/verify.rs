@@ -16,8 +16,8 @@
 use fiberlut::rng::SplitMix64;
 use fiberlut::{Lod, Lut, Query};
 
-use super::manifest::Source;
-use super::plan::Job;
+use crate::bake::manifest::Source;
+use crate::bake::plan::Job;
 use crate::model::registry::{build, ModelOptions};
 
 /// The held-out comparison of one table.
@@ -54,6 +54,15 @@ pub const HELD_OUT_POINTS: usize = 4096;
 /// [`HELD_OUT_POINTS`] directions.
 pub fn held_out_error(job: &Job, bytes: &[u8], seed: u64) -> HeldOut {
     held_out_error_n(job, bytes, seed, HELD_OUT_POINTS)
+}
+
+/// The error a bake claims for a table: four independent held-out runs of `points`
+/// directions, pooled.
+pub fn pooled_error(job: &Job, bytes: &[u8], points: usize) -> HeldOut {
+    let runs: Vec<HeldOut> = (0..4u64)
+        .map(|k| held_out_error_n(job, bytes, 0x5eed + k, points))
+        .collect();
+    HeldOut::pooled(&runs)
 }
 
 /// [`held_out_error`] with `points` directions.
