@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use fiberlut_bake::bake::run::{bake as run_bake, BakeError, BakeOptions};
+use fiberlut_bake::bake::plan::Prepared;
+use fiberlut_bake::bake::types::BakeError;
 use fiberlut_bake::io::exr::read_exr as read_exr_bytes;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -21,8 +22,11 @@ pub fn bake(
     out: Option<PathBuf>,
     progress: bool,
 ) -> PyResult<String> {
-    let opts = BakeOptions { out, progress };
-    let r = py.allow_threads(|| run_bake(&manifest, &opts));
+    let r = py.allow_threads(|| {
+        let prepared = Prepared::read(&manifest)?;
+        let out_dir = out.as_deref().unwrap_or(&prepared.output_dir);
+        fiberlut_bake::bake::bake(&prepared, out_dir, progress)
+    });
     match r {
         Ok(report) => {
             serde_json::to_string(&report).map_err(|e| PyValueError::new_err(e.to_string()))

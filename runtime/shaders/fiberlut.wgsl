@@ -171,8 +171,8 @@ fn flut_asin_small(x: f32) -> f32 {
 }
 
 // asin of a value clamped to [−1, 1] (Real::safe_asin), to about an f32 ulp: WGSL's asin has
-// no precision bound of its own (Vulkan drivers approximate it, lavapipe to ~4e-2 rad near
-// ±1), which would move sampled directions far beyond a narrow lobe. Above 1/2,
+// no precision bound of its own (Vulkan lets drivers approximate it), which could move sampled
+// directions far beyond a narrow lobe. Above 1/2,
 // asin x = π/2 − 2 asin √((1 − x)/2), where 1 − x is exact.
 fn flut_asin(x_in: f32) -> f32 {
     let x = flut_clamp(x_in, -1.0, 1.0);

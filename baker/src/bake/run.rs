@@ -1,12 +1,11 @@
 //! `fiberlut bake MANIFEST` as one call: the manifest file read and resolved, then baked whole
-//! into its output folder by [`super::bake`]. The command behind `cli/bake.rs` and the Python
-//! binding's `bake`.
+//! into its output folder by [`super::bake`]. The command behind `cli/bake.rs`.
 
 use std::path::{Path, PathBuf};
 
 use super::output::writer::BakeReport;
 use super::plan::Prepared;
-pub use super::types::BakeError;
+use super::types::BakeError;
 
 /// Options of one bake.
 #[derive(Clone, Debug, Default)]
