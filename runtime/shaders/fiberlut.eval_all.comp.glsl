@@ -113,9 +113,9 @@ layout(set = 0, binding = 3) uniform texture2DArray _group_0_binding_3_cs;
 
 layout(std140, set = 1, binding = 0) uniform FlutHarness_block_1Compute { FlutHarness _group_1_binding_0_cs; };
 
-layout(std430, set = 1, binding = 1) readonly buffer type_14_block_2Compute { FlutPoint _group_1_binding_1_cs[]; };
+layout(std430, set = 1, binding = 1) readonly buffer type_15_block_2Compute { FlutPoint _group_1_binding_1_cs[]; };
 
-layout(std430, set = 1, binding = 2) buffer type_15_block_3Compute { vec4 _group_1_binding_2_cs[]; };
+layout(std430, set = 1, binding = 2) buffer type_16_block_3Compute { vec4 _group_1_binding_2_cs[]; };
 
 
 bool flut_is_finite(float x) {
@@ -227,15 +227,15 @@ float flut_mc(float theta_o, float cos_o, float theta_c, float v) {
         float _e23 = flut_one_minus_exp_neg((2.0 * k_9));
         norm = (k_9 / _e23);
     }
-    float e = (((-2.0 * k_9) * _e12) * _e12);
+    float e_1 = (((-2.0 * k_9) * _e12) * _e12);
     if ((a_4 <= 3.75)) {
         float _e31 = norm;
-        float _e33 = flut_exp((e - a_4));
+        float _e33 = flut_exp((e_1 - a_4));
         float _e35 = flut_i0_minus_one_small(a_4);
         return ((_e31 * _e33) * (1.0 + _e35));
     }
     float _e39 = norm;
-    float _e40 = flut_exp(e);
+    float _e40 = flut_exp(e_1);
     float _e42 = flut_sqrt_x_i0e_large(a_4);
     return (((_e39 * _e40) * _e42) / sqrt(a_4));
 }
@@ -292,7 +292,7 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
             }
             uint _e29 = a;
             FlutCell _e31 = flut_locate(g_2, params[_e29]);
-            uint m = c.n;
+            uint m_1 = c.n;
             k = 0u;
             bool loop_init_1 = true;
             while(true) {
@@ -302,7 +302,7 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
                 }
                 loop_init_1 = false;
                 uint _e36 = k;
-                if ((_e36 < m)) {
+                if ((_e36 < m_1)) {
                 } else {
                     break;
                 }
@@ -317,19 +317,19 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
                     uint _e54 = k;
                     c.w[_e54] = (w_2 * (1.0 - _e31.t));
                     uint _e61 = k;
-                    c.param[(m + _e61)] = (base + 1u);
+                    c.param[(m_1 + _e61)] = (base + 1u);
                     uint _e67 = k;
-                    c.w[(m + _e67)] = (w_2 * _e31.t);
+                    c.w[(m_1 + _e67)] = (w_2 * _e31.t);
                     uint _e73 = k;
-                    c.theta_i[(m + _e73)] = 0u;
+                    c.theta_i[(m_1 + _e73)] = 0u;
                 }
             }
-            c.n = (2u * m);
+            c.n = (2u * m_1);
         }
     }
     FlutAxis _e88 = _group_0_binding_0_cs.theta_i;
     FlutCell _e89 = flut_locate(_e88, theta_i);
-    uint m_1 = c.n;
+    uint m_2 = c.n;
     bool loop_init_2 = true;
     while(true) {
         if (!loop_init_2) {
@@ -338,7 +338,7 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
         }
         loop_init_2 = false;
         uint _e94 = k_1;
-        if ((_e94 < m_1)) {
+        if ((_e94 < m_2)) {
         } else {
             break;
         }
@@ -352,14 +352,14 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param[_e116];
-            c.param[(m_1 + _e112)] = _e118;
+            c.param[(m_2 + _e112)] = _e118;
             uint _e120 = k_1;
-            c.theta_i[(m_1 + _e120)] = (_e89.i + 1u);
+            c.theta_i[(m_2 + _e120)] = (_e89.i + 1u);
             uint _e127 = k_1;
-            c.w[(m_1 + _e127)] = (w_3 * _e89.t);
+            c.w[(m_2 + _e127)] = (w_3 * _e89.t);
         }
     }
-    c.n = (2u * m_1);
+    c.n = (2u * m_2);
     FlutCorners _e138 = c;
     return _e138;
 }
@@ -448,9 +448,9 @@ vec3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_13, FlutCell phi_
             vec4 _e77 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2(phi_1.i, (x_13.i + 1u)), layer_1), 0);
             vec3 d_5 = _e77.xyz;
             vec4 _e88 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi_1.i + 1u), (x_13.i + 1u)), layer_1), 0);
-            vec3 e_1 = _e88.xyz;
+            vec3 e_2 = _e88.xyz;
             vec3 _e90 = r;
-            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_1))));
+            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2))));
         }
     }
     uint _e105 = _group_0_binding_0_cs.table_grey;
@@ -735,13 +735,37 @@ float flut_linear_sample(float a_1, float b, float u_2) {
     return _e32;
 }
 
-float flut_log1p(float x_15) {
-    if ((abs(x_15) <= 0.5)) {
-        float z_1 = (x_15 / (2.0 + x_15));
-        float z2_ = (z_1 * z_1);
-        return ((2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158)))))))))))))))))));
+float flut_log1p_small(float x_15) {
+    float z_1 = (x_15 / (2.0 + x_15));
+    float z2_ = (z_1 * z_1);
+    return ((2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158)))))))))))))))))));
+}
+
+float flut_log1p(float x_16) {
+    int e = 0;
+    float m = 0.0;
+    if ((abs(x_16) <= 0.5)) {
+        float _e4 = flut_log1p_small(x_16);
+        return _e4;
     }
-    return log((1.0 + x_15));
+    float y_2 = (1.0 + x_16);
+    if (!((y_2 > 0.0))) {
+        return uintBitsToFloat(4286578688u);
+    }
+    uint bits = floatBitsToUint(y_2);
+    e = (int(((bits >> 23u) & 255u)) - 127);
+    m = uintBitsToFloat(((bits & 8388607u) | 1065353216u));
+    float _e27 = m;
+    if ((_e27 > 1.4142135)) {
+        float _e30 = m;
+        m = (_e30 * 0.5);
+        int _e33 = e;
+        e = (_e33 + 1);
+    }
+    int _e36 = e;
+    float _e40 = m;
+    float _e43 = flut_log1p_small((_e40 - 1.0));
+    return ((float(_e36) * 0.6931472) + _e43);
 }
 
 float flut_sample_cone(float theta_c_in, float v_in, float u1_in, float u2_) {

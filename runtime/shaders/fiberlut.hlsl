@@ -260,15 +260,15 @@ float flut_mc(float theta_o, float cos_o, float theta_c, float v)
         const float _e23 = flut_one_minus_exp_neg((2.0 * k_9));
         norm = (k_9 / _e23);
     }
-    float e = (((-2.0 * k_9) * _e12) * _e12);
+    float e_1 = (((-2.0 * k_9) * _e12) * _e12);
     if ((a_4 <= 3.75)) {
         float _e31 = norm;
-        const float _e33 = flut_exp((e - a_4));
+        const float _e33 = flut_exp((e_1 - a_4));
         const float _e35 = flut_i0_minus_one_small(a_4);
         return ((_e31 * _e33) * (1.0 + _e35));
     }
     float _e39 = norm;
-    const float _e40 = flut_exp(e);
+    const float _e40 = flut_exp(e_1);
     const float _e42 = flut_sqrt_x_i0e_large(a_4);
     return (((_e39 * _e40) * _e42) / sqrt(a_4));
 }
@@ -347,7 +347,7 @@ FlutCorners flut_corners(float3 params, float theta_i)
             }
             uint _e29 = a;
             const FlutCell _e31 = flut_locate(g_2, params[min(uint(_e29), 2u)]);
-            uint m = c.n;
+            uint m_1 = c.n;
             k = 0u;
             uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
             bool loop_init_1 = true;
@@ -360,7 +360,7 @@ FlutCorners flut_corners(float3 params, float theta_i)
                 }
                 loop_init_1 = false;
                 uint _e36 = k;
-                if ((_e36 < m)) {
+                if ((_e36 < m_1)) {
                 } else {
                     break;
                 }
@@ -375,19 +375,19 @@ FlutCorners flut_corners(float3 params, float theta_i)
                     uint _e54 = k;
                     c.w[min(uint(_e54), 15u)] = (w_2 * (1.0 - _e31.t));
                     uint _e61 = k;
-                    c.param[min(uint((m + _e61)), 15u)] = (base + 1u);
+                    c.param[min(uint((m_1 + _e61)), 15u)] = (base + 1u);
                     uint _e67 = k;
-                    c.w[min(uint((m + _e67)), 15u)] = (w_2 * _e31.t);
+                    c.w[min(uint((m_1 + _e67)), 15u)] = (w_2 * _e31.t);
                     uint _e73 = k;
-                    c.theta_i[min(uint((m + _e73)), 15u)] = 0u;
+                    c.theta_i[min(uint((m_1 + _e73)), 15u)] = 0u;
                 }
             }
-            c.n = (2u * m);
+            c.n = (2u * m_1);
         }
     }
     FlutAxis _e88 = flut_material.theta_i;
     const FlutCell _e89 = flut_locate(_e88, theta_i);
-    uint m_1 = c.n;
+    uint m_2 = c.n;
     uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
     bool loop_init_2 = true;
     while(true) {
@@ -399,7 +399,7 @@ FlutCorners flut_corners(float3 params, float theta_i)
         }
         loop_init_2 = false;
         uint _e94 = k_1;
-        if ((_e94 < m_1)) {
+        if ((_e94 < m_2)) {
         } else {
             break;
         }
@@ -413,14 +413,14 @@ FlutCorners flut_corners(float3 params, float theta_i)
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param[min(uint(_e116), 15u)];
-            c.param[min(uint((m_1 + _e112)), 15u)] = _e118;
+            c.param[min(uint((m_2 + _e112)), 15u)] = _e118;
             uint _e120 = k_1;
-            c.theta_i[min(uint((m_1 + _e120)), 15u)] = (_e89.i + 1u);
+            c.theta_i[min(uint((m_2 + _e120)), 15u)] = (_e89.i + 1u);
             uint _e127 = k_1;
-            c.w[min(uint((m_1 + _e127)), 15u)] = (w_3 * _e89.t);
+            c.w[min(uint((m_2 + _e127)), 15u)] = (w_3 * _e89.t);
         }
     }
-    c.n = (2u * m_1);
+    c.n = (2u * m_2);
     FlutCorners _e138 = c;
     const FlutCorners flutcorners = _e138;
     return flutcorners;
@@ -529,9 +529,9 @@ float3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_13, FlutCell ph
             float4 _e77 = flut_table.Load(int4(uint2(phi_1.i, (x_13.i + 1u)), layer_1, int(0)));
             float3 d_5 = _e77.xyz;
             float4 _e88 = flut_table.Load(int4(uint2((phi_1.i + 1u), (x_13.i + 1u)), layer_1, int(0)));
-            float3 e_1 = _e88.xyz;
+            float3 e_2 = _e88.xyz;
             float3 _e90 = r;
-            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_1))));
+            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2))));
         }
     }
     uint _e105 = flut_material.table_grey;
@@ -957,14 +957,40 @@ float flut_dist_sample(FlutDist d_3, float u_3)
     return ((float(_e7.i) + _e15) * d_3.h);
 }
 
-float flut_log1p(float x_15)
+float flut_log1p_small(float x_15)
 {
-    if ((abs(x_15) <= 0.5)) {
-        float z_1 = (x_15 / (2.0 + x_15));
-        float z2_ = (z_1 * z_1);
-        return ((2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158)))))))))))))))))));
+    float z_1 = (x_15 / (2.0 + x_15));
+    float z2_ = (z_1 * z_1);
+    return ((2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158)))))))))))))))))));
+}
+
+float flut_log1p(float x_16)
+{
+    int e = (int)0;
+    float m = (float)0;
+
+    if ((abs(x_16) <= 0.5)) {
+        const float _e4 = flut_log1p_small(x_16);
+        return _e4;
     }
-    return log((1.0 + x_15));
+    float y_2 = (1.0 + x_16);
+    if (!((y_2 > 0.0))) {
+        return asfloat(4286578688u);
+    }
+    uint bits = asuint(y_2);
+    e = asint(asuint(int(((bits >> 23u) & 255u))) - asuint(int(127)));
+    m = asfloat(((bits & 8388607u) | 1065353216u));
+    float _e27 = m;
+    if ((_e27 > 1.4142135)) {
+        float _e30 = m;
+        m = (_e30 * 0.5);
+        int _e33 = e;
+        e = asint(asuint(_e33) + asuint(int(1)));
+    }
+    int _e36 = e;
+    float _e40 = m;
+    const float _e43 = flut_log1p_small((_e40 - 1.0));
+    return ((float(_e36) * 0.6931472) + _e43);
 }
 
 float flut_sample_cone(float theta_c_in, float v_in, float u1_in, float u2_)
@@ -1383,14 +1409,14 @@ FlutSample flut_sample(float theta_i_in_1, float3 params_4, float3 u_in_1, FlutL
             const float _e361 = flut_linear_sample(_e355, _e359, _e353.t);
             float _e365 = flut_material.theta_o.x0_;
             float _e372 = flut_material.theta_o.step_;
-            float x_16 = (_e365 + ((float(_e353.i) + _e361) * _e372));
+            float x_17 = (_e365 + ((float(_e353.i) + _e361) * _e372));
             uint _e380 = flut_material.phi.nodes;
             float _e384 = flut_material.phi.step_;
             FlutDist row = ConstructFlutDist(2u, _e326, _e353.i, _e361, _e380, _e384);
             const float _e387 = flut_dist_sample(row, u_5.y);
             const float _e390 = flut_clamp(_e387, 0.0, FLUT_PI);
             phi_abs = _e390;
-            const float _e393 = flut_clamp(x_16, -1.0, 1.0);
+            const float _e393 = flut_clamp(x_17, -1.0, 1.0);
             const float _e394 = flut_asin(_e393);
             to_1 = _e394;
         } else {

@@ -57,17 +57,17 @@ struct FlutCell {
     uint i;
     float t;
 };
-struct type_8 {
+struct type_9 {
     float inner[16];
 };
-struct type_9 {
+struct type_10 {
     uint inner[16];
 };
 struct FlutCorners {
     uint n;
-    type_8 w;
-    type_9 param;
-    type_9 theta_i;
+    type_9 w;
+    type_10 param;
+    type_10 theta_i;
 };
 struct FlutRecord {
     metal::packed_float3 n;
@@ -94,15 +94,15 @@ struct FlutDist {
     uint n;
     float h;
 };
-struct type_12 {
+struct type_13 {
     float inner[65];
 };
-struct type_13 {
+struct type_14 {
     uint inner[65];
 };
 struct FlutMixture {
-    type_12 w;
-    type_13 id;
+    type_13 w;
+    type_14 id;
 };
 struct FlutWorldSample {
     metal::float3 wo;
@@ -121,8 +121,8 @@ struct FlutHarness {
     uint count;
     uint reserved;
 };
-typedef FlutPoint type_14[1];
-typedef metal::float4 type_15[1];
+typedef FlutPoint type_15[1];
+typedef metal::float4 type_16[1];
 constant float FLUT_PI = 3.1415927;
 constant float FLUT_HALF_PI = 1.5707964;
 constant float FLUT_INV_4PI = 0.07957747;
@@ -275,15 +275,15 @@ float flut_mc(
         float _e23 = flut_one_minus_exp_neg(2.0 * k_9);
         norm = k_9 / _e23;
     }
-    float e = ((-2.0 * k_9) * _e12) * _e12;
+    float e_1 = ((-2.0 * k_9) * _e12) * _e12;
     if (a_4 <= 3.75) {
         float _e31 = norm;
-        float _e33 = flut_exp(e - a_4);
+        float _e33 = flut_exp(e_1 - a_4);
         float _e35 = flut_i0_minus_one_small(a_4);
         return (_e31 * _e33) * (1.0 + _e35);
     }
     float _e39 = norm;
-    float _e40 = flut_exp(e);
+    float _e40 = flut_exp(e_1);
     float _e42 = flut_sqrt_x_i0e_large(a_4);
     return ((_e39 * _e40) * _e42) / metal::sqrt(a_4);
 }
@@ -357,7 +357,7 @@ FlutCorners flut_corners(
             }
             uint _e29 = a;
             FlutCell _e31 = flut_locate(g_2, params[_e29]);
-            uint m = c.n;
+            uint m_1 = c.n;
             k = 0u;
             uint2 loop_bound_1 = uint2(4294967295u);
             bool loop_init_1 = true;
@@ -370,7 +370,7 @@ FlutCorners flut_corners(
                 }
                 loop_init_1 = false;
                 uint _e36 = k;
-                if (_e36 < m) {
+                if (_e36 < m_1) {
                 } else {
                     break;
                 }
@@ -385,19 +385,19 @@ FlutCorners flut_corners(
                     uint _e54 = k;
                     c.w.inner[_e54] = w_2 * (1.0 - _e31.t);
                     uint _e61 = k;
-                    c.param.inner[m + _e61] = base + 1u;
+                    c.param.inner[m_1 + _e61] = base + 1u;
                     uint _e67 = k;
-                    c.w.inner[m + _e67] = w_2 * _e31.t;
+                    c.w.inner[m_1 + _e67] = w_2 * _e31.t;
                     uint _e73 = k;
-                    c.theta_i.inner[m + _e73] = 0u;
+                    c.theta_i.inner[m_1 + _e73] = 0u;
                 }
             }
-            c.n = 2u * m;
+            c.n = 2u * m_1;
         }
     }
     FlutAxis _e88 = flut_material.theta_i;
     FlutCell _e89 = flut_locate(_e88, theta_i);
-    uint m_1 = c.n;
+    uint m_2 = c.n;
     uint2 loop_bound_2 = uint2(4294967295u);
     bool loop_init_2 = true;
     while(true) {
@@ -409,7 +409,7 @@ FlutCorners flut_corners(
         }
         loop_init_2 = false;
         uint _e94 = k_1;
-        if (_e94 < m_1) {
+        if (_e94 < m_2) {
         } else {
             break;
         }
@@ -423,14 +423,14 @@ FlutCorners flut_corners(
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param.inner[_e116];
-            c.param.inner[m_1 + _e112] = _e118;
+            c.param.inner[m_2 + _e112] = _e118;
             uint _e120 = k_1;
-            c.theta_i.inner[m_1 + _e120] = _e89.i + 1u;
+            c.theta_i.inner[m_2 + _e120] = _e89.i + 1u;
             uint _e127 = k_1;
-            c.w.inner[m_1 + _e127] = w_3 * _e89.t;
+            c.w.inner[m_2 + _e127] = w_3 * _e89.t;
         }
     }
-    c.n = 2u * m_1;
+    c.n = 2u * m_2;
     FlutCorners _e138 = c;
     return _e138;
 }
@@ -540,9 +540,9 @@ metal::float3 flut_dense_value(
             metal::float4 _e77 = flut_table.read(metal::uint2(metal::uint2(phi_1.i, x_13.i + 1u)), layer_1, 0);
             metal::float3 d_5 = _e77.xyz;
             metal::float4 _e88 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_13.i + 1u)), layer_1, 0);
-            metal::float3 e_1 = _e88.xyz;
+            metal::float3 e_2 = _e88.xyz;
             metal::float3 _e90 = r;
-            r = _e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_1)));
+            r = _e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2)));
         }
     }
     uint _e105 = flut_material.table_grey;
@@ -1009,15 +1009,41 @@ float flut_dist_sample(
     return (static_cast<float>(_e7.i) + _e15) * d_3.h;
 }
 
-float flut_log1p(
+float flut_log1p_small(
     float x_15
 ) {
-    if (metal::abs(x_15) <= 0.5) {
-        float z_1 = x_15 / (2.0 + x_15);
-        float z2_ = z_1 * z_1;
-        return (2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158))))))))))))))))));
+    float z_1 = x_15 / (2.0 + x_15);
+    float z2_ = z_1 * z_1;
+    return (2.0 * z_1) * (1.0 + (z2_ * (0.33333334 + (z2_ * (0.2 + (z2_ * (0.14285715 + (z2_ * (0.11111111 + (z2_ * (0.09090909 + (z2_ * (0.07692308 + (z2_ * (0.06666667 + (z2_ * (0.05882353 + (z2_ * 0.05263158))))))))))))))))));
+}
+
+float flut_log1p(
+    float x_16
+) {
+    int e = {};
+    float m = {};
+    if (metal::abs(x_16) <= 0.5) {
+        float _e4 = flut_log1p_small(x_16);
+        return _e4;
     }
-    return metal::log(1.0 + x_15);
+    float y_2 = 1.0 + x_16;
+    if (!((y_2 > 0.0))) {
+        return as_type<float>(4286578688u);
+    }
+    uint bits = as_type<uint>(y_2);
+    e = as_type<int>(as_type<uint>(static_cast<int>((bits >> 23u) & 255u)) - as_type<uint>(127));
+    m = as_type<float>((bits & 8388607u) | 1065353216u);
+    float _e27 = m;
+    if (_e27 > 1.4142135) {
+        float _e30 = m;
+        m = _e30 * 0.5;
+        int _e33 = e;
+        e = as_type<int>(as_type<uint>(_e33) + as_type<uint>(1));
+    }
+    int _e36 = e;
+    float _e40 = m;
+    float _e43 = flut_log1p_small(_e40 - 1.0);
+    return (static_cast<float>(_e36) * 0.6931472) + _e43;
 }
 
 float flut_sample_cone(
@@ -1446,14 +1472,14 @@ FlutSample flut_sample(
             float _e361 = flut_linear_sample(_e355, _e359, _e353.t);
             float _e365 = flut_material.theta_o.x0_;
             float _e372 = flut_material.theta_o.step;
-            float x_16 = _e365 + ((static_cast<float>(_e353.i) + _e361) * _e372);
+            float x_17 = _e365 + ((static_cast<float>(_e353.i) + _e361) * _e372);
             uint _e380 = flut_material.phi.nodes;
             float _e384 = flut_material.phi.step;
             FlutDist row = FlutDist {2u, _e326, _e353.i, _e361, _e380, _e384};
             float _e387 = flut_dist_sample(row, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
             float _e390 = flut_clamp(_e387, 0.0, FLUT_PI);
             phi_abs = _e390;
-            float _e393 = flut_clamp(x_16, -1.0, 1.0);
+            float _e393 = flut_clamp(x_17, -1.0, 1.0);
             float _e394 = flut_asin(_e393);
             to_1 = _e394;
         } else {
@@ -1620,8 +1646,8 @@ struct flut_eval_allInput {
 , metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_14 const& flut_points [[user(fake0)]]
-, device type_15& flut_results [[user(fake0)]]
+, device type_15 const& flut_points [[user(fake0)]]
+, device type_16& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint l = 0u;
@@ -1670,8 +1696,8 @@ struct flut_eval_totalInput {
 , metal::texture2d_array<float, metal::access::sample> flut_sigma [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_albedo [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_14 const& flut_points [[user(fake0)]]
-, device type_15& flut_results [[user(fake0)]]
+, device type_15 const& flut_points [[user(fake0)]]
+, device type_16& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint _e4 = flut_harness.count;
@@ -1698,8 +1724,8 @@ struct flut_sample_allInput {
 , metal::texture2d_array<float, metal::access::sample> flut_cdf [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_xcdf [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_14 const& flut_points [[user(fake0)]]
-, device type_15& flut_results [[user(fake0)]]
+, device type_15 const& flut_points [[user(fake0)]]
+, device type_16& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint _e4 = flut_harness.count;
@@ -1729,8 +1755,8 @@ struct flut_sample_world_allInput {
 , metal::texture2d_array<float, metal::access::sample> flut_cdf [[user(fake0)]]
 , metal::texture2d_array<float, metal::access::sample> flut_xcdf [[user(fake0)]]
 , constant FlutHarness& flut_harness [[user(fake0)]]
-, device type_14 const& flut_points [[user(fake0)]]
-, device type_15& flut_results [[user(fake0)]]
+, device type_15 const& flut_points [[user(fake0)]]
+, device type_16& flut_results [[user(fake0)]]
 , constant _mslBufferSizes& _buffer_sizes [[user(fake0)]]
 ) {
     uint _e4 = flut_harness.count;

@@ -584,20 +584,36 @@ fn flut_dist_sample(d: FlutDist, u: f32) -> f32 {
     return (f32(c.i) + t) * d.h;
 }
 
-// ln(1 + x) for x > −1 to a few ulp relative. For |x| ≤ 1/2 by ln(1 + x) = 2 atanh z,
-// z = x/(2 + x) ∈ [−1/3, 1/5], and the atanh series to z¹⁹ (truncation below 1e-9 relative):
-// WGSL's log is only promised to 2⁻²¹ absolute near 1, which for the tiny arguments of a
-// wide cone (x ≈ −1e-5 at v = 10⁵) is a 5% error. Elsewhere ln(1 + x) rounded
-// (1 + x is exact for x ∈ [−1, −1/2], and log has its relative bound away from 1).
+// ln(1 + x) for |x| ≤ 1/2 as 2 atanh z, z = x/(2 + x), by the atanh series to z¹⁹
+// (fast.rs `log1p_small`).
+fn flut_log1p_small(x: f32) -> f32 {
+    let z = x / (2.0 + x);
+    let z2 = z * z;
+    return 2.0 * z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0
+        + z2 * (1.0 / 9.0 + z2 * (1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (1.0 / 15.0
+        + z2 * (1.0 / 17.0 + z2 * (1.0 / 19.0))))))))));
+}
+
+// ln(1 + x) for x ≥ −1 (fast.rs `log1p`, operation for operation): the series for |x| ≤ 1/2;
+// elsewhere y = 1 + x split into 2^e·m, m ∈ [√½, √2), from its bits, ln y = e ln 2 +
+// ln(1 + (m − 1)); −∞ at x = −1. WGSL's log is only promised to 2⁻²¹ absolute near 1, which for
+// the tiny arguments of a wide cone (x ≈ −1e-5 at v = 10⁵) is a 5% error.
 fn flut_log1p(x: f32) -> f32 {
     if abs(x) <= 0.5 {
-        let z = x / (2.0 + x);
-        let z2 = z * z;
-        return 2.0 * z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0
-            + z2 * (1.0 / 9.0 + z2 * (1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (1.0 / 15.0
-            + z2 * (1.0 / 17.0 + z2 * (1.0 / 19.0))))))))));
+        return flut_log1p_small(x);
     }
-    return log(1.0 + x);
+    let y = 1.0 + x;
+    if !(y > 0.0) {
+        return bitcast<f32>(0xff800000u);
+    }
+    let bits = bitcast<u32>(y);
+    var e = i32((bits >> 23u) & 0xffu) - 127;
+    var m = bitcast<f32>((bits & 0x007fffffu) | (127u << 23u));
+    if m > 1.41421356237310 {
+        m = m * 0.5;
+        e = e + 1;
+    }
+    return f32(e) * 0.693147180559945 + flut_log1p_small(m - 1.0);
 }
 
 

@@ -365,9 +365,10 @@ pub fn check_shipped(gpu: &Gpu, ev: &Evaluator, language: &str) -> Vec<(String, 
     runs
 }
 
-/// Sampling tolerances (docs/engines.md, "GPU test"): θo and φ to 1e-4 rad; the weight
-/// value/pdf to 1e-4 relative per channel against the CPU's at the same direction; the pdf at
-/// the sampled direction as the evaluation (`REL_TOL`).
+/// Sampling tolerances (docs/engines.md, "GPU test"): θo and φ to 1e-4 rad; the weight to
+/// 1e-4 relative per channel, against the CPU sample's weight and against the CPU's
+/// value/pdf at the GPU's direction; the pdf at the sampled direction as the evaluation
+/// (`REL_TOL`).
 pub const ANGLE_TOL: f64 = 1e-4;
 pub const WEIGHT_TOL: f64 = 1e-4;
 
@@ -381,9 +382,9 @@ pub struct SampleWorst {
     pub angle: f64,
     /// Largest relative difference of a weight channel from the CPU's at the GPU's direction.
     pub weight: f64,
-    /// Largest relative difference of a weight channel from the CPU sample's own weight:
-    /// besides the arithmetic, this holds how the weight changes over the (≤ 1e-4 rad)
-    /// difference of the directions, which near a near-δ lobe is large (reported, not gated).
+    /// Largest relative difference of a weight channel from the CPU sample's own weight: besides
+    /// the arithmetic, this holds how the weight changes over the difference of the directions,
+    /// which next to a near-δ lobe (σ = 1e-5 rad) is steep.
     pub weight_raw: f64,
     /// Largest relative difference of the pdf from the CPU's at the GPU's direction.
     pub pdf: f64,
@@ -405,6 +406,7 @@ impl SampleWorst {
             && self.mismatched == 0
             && self.angle <= ANGLE_TOL
             && self.weight <= WEIGHT_TOL
+            && self.weight_raw <= WEIGHT_TOL
             && self.pdf <= REL_TOL
     }
 }
@@ -559,10 +561,11 @@ pub fn assert_sampling(runs: &[(String, SampleWorst)]) {
     for (label, w) in runs {
         assert!(
             w.within(),
-            "{label}: {} mismatched, angle {:.3e}, weight {:.3e}, pdf {:.3e}: {}",
+            "{label}: {} mismatched, angle {:.3e}, weight {:.3e} ({:.3e}), pdf {:.3e}: {}",
             w.mismatched,
             w.angle,
             w.weight,
+            w.weight_raw,
             w.pdf,
             w.at
         );

@@ -108,6 +108,6 @@ impl Material<'_> {
         let (x, y) = d.sample(ux, uphi);
         // Rounding can step just outside the axes; the clamps put the sample back on them.
         let x = x.clamp_to(-1.0, 1.0);
-        (y.clamp_to(0.0, PI), x.safe_asin())
+        (y.clamp_to(0.0, PI), super::fast::asin(x))
     }
 }

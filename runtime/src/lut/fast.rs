@@ -87,6 +87,84 @@ pub fn one_minus_exp_neg(x: f32) -> f32 {
     }
 }
 
+/// asin x for |x| ≤ ½ by its Taylor series to x²¹ (truncation below 3e-9 relative at the
+/// ends of the range).
+#[inline(always)]
+fn asin_small(x: f32) -> f32 {
+    let z = x * x;
+    x * (1.0
+        + z * (1.0 / 6.0
+            + z * (3.0 / 40.0
+                + z * (5.0 / 112.0
+                    + z * (35.0 / 1152.0
+                        + z * (63.0 / 2816.0
+                            + z * (231.0 / 13312.0
+                                + z * (143.0 / 10240.0
+                                    + z * (6435.0 / 557_056.0
+                                        + z * (12155.0 / 1_245_184.0
+                                            + z * (46189.0 / 5_505_024.0)))))))))))
+}
+
+/// asin x for x clamped to [−1, 1], to a few ulp: [`asin_small`] on [−½, ½], and above
+/// asin x = π/2 − 2 asin √((1 − x)/2), where 1 − x is exact. The shader evaluates the same
+/// operations (`flut_asin`), so sampled directions agree with the GPU's to the last bits.
+#[inline]
+pub fn asin(x: f32) -> f32 {
+    let x = if x.is_nan() { -1.0 } else { x.clamp(-1.0, 1.0) };
+    let a = x.abs();
+    if a <= 0.5 {
+        return asin_small(x);
+    }
+    let r = core::f32::consts::FRAC_PI_2 - 2.0 * asin_small(libm::sqrtf(0.5 * (1.0 - a)));
+    if x < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
+/// ln(1 + x) for |x| ≤ ½ as 2 atanh z, z = x/(2 + x) ∈ [−⅓, ⅕], by the atanh series to z¹⁹
+/// (truncation below 1e-9 relative).
+#[inline(always)]
+fn log1p_small(x: f32) -> f32 {
+    let z = x / (2.0 + x);
+    let z2 = z * z;
+    2.0 * z
+        * (1.0
+            + z2 * (1.0 / 3.0
+                + z2 * (1.0 / 5.0
+                    + z2 * (1.0 / 7.0
+                        + z2 * (1.0 / 9.0
+                            + z2 * (1.0 / 11.0
+                                + z2 * (1.0 / 13.0
+                                    + z2 * (1.0 / 15.0
+                                        + z2 * (1.0 / 17.0 + z2 * (1.0 / 19.0))))))))))
+}
+
+/// ln(1 + x) for x ≥ −1, to a few ulp: [`log1p_small`] for |x| ≤ ½; elsewhere y = 1 + x
+/// (exact for x ∈ [−1, −½]) split into 2ᵉ·m with m ∈ [√½, √2) from its bits, and
+/// ln y = e ln 2 + ln(1 + (m − 1)) (m − 1 exact). −∞ at x = −1. Integer and rounded
+/// arithmetic only, which the shader evaluates operation for operation (`flut_log1p`), so
+/// sampled cones agree with the GPU's to the last bits.
+#[inline]
+pub fn log1p(x: f32) -> f32 {
+    if x.abs() <= 0.5 {
+        return log1p_small(x);
+    }
+    let y = 1.0 + x;
+    if !(y > 0.0) {
+        return f32::NEG_INFINITY;
+    }
+    let bits = y.to_bits();
+    let mut e = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | (127 << 23));
+    if m > core::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    e as f32 * core::f32::consts::LN_2 + log1p_small(m - 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -138,5 +216,36 @@ mod tests {
             worst = worst.max((one_minus_exp_neg(x) as f64 - e).abs() / e);
         }
         assert!(worst < 4e-7, "{worst}");
+    }
+
+    #[test]
+    fn asin_and_log1p_match_libm() {
+        let mut worst = (0.0f64, 0.0f64);
+        for k in -20_000..=20_000 {
+            let x = k as f32 / 20_000.0;
+            let e = libm::asin(x as f64);
+            let d = (asin(x) as f64 - e).abs() / e.abs().max(1e-30);
+            worst.0 = worst.0.max(if x == 0.0 { 0.0 } else { d });
+        }
+        for k in -10_000i32..=40_000 {
+            // x from −0.99 to 4 (y = 1 + x normal), and tiny arguments either side of 0.
+            let x = if k.abs() < 100 {
+                k as f32 * 1e-9
+            } else {
+                k as f32 * 9.9e-5
+            };
+            let e = libm::log1p(x as f64);
+            let d = (log1p(x) as f64 - e).abs() / e.abs().max(1e-30);
+            worst.1 = worst.1.max(if x == 0.0 { 0.0 } else { d });
+        }
+        assert!(worst.0 < 4e-7 && worst.1 < 4e-7, "{worst:?}");
+        assert_eq!(asin(2.0), core::f32::consts::FRAC_PI_2);
+        assert_eq!(asin(f32::NAN), -core::f32::consts::FRAC_PI_2);
+        assert_eq!(log1p(-1.0), f32::NEG_INFINITY);
+        let tiny = log1p(-1.0 + 6e-8) as f64;
+        assert!(
+            (tiny - libm::log((6e-8f32 - 1.0 + 1.0) as f64)).abs() < 1e-5,
+            "{tiny}"
+        );
     }
 }

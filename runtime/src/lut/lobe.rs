@@ -56,13 +56,14 @@ pub(super) fn mc(theta_o: f32, cos_o: f32, theta_c: f32, v: f32) -> f32 {
 /// θo is not taken as asin(sin θo): near the poles that loses the lobe (asin(1 − 6e-8) is
 /// 3.5e-4 from π/2, far outside a cone of width 1e-5). Instead the distance to the nearer
 /// pole, d = 1 ∓ sin θo, is formed without cancellation from 1 ∓ sin θc = 2 sin²(π/4 ∓ θc/2)
-/// and w, and θo = ±(π/2 − 2 asin √(d/2)) (an asin argument ≤ 1/√2). One log and one asin;
-/// the rest are the polynomials of [`fast`].
+/// and w, and θo = ±(π/2 − 2 asin √(d/2)) (an asin argument ≤ 1/√2). The log and the asin
+/// are [`fast::log1p`] and [`fast::asin`], as the rest are the polynomials of [`fast`]: the
+/// shader evaluates the same operations.
 #[inline]
 pub(super) fn sample_cone(theta_c: f32, v: f32, u1: f32, u2: f32) -> f32 {
     let v = v.clamp_to(V_MIN as f32, V_MAX as f32);
     let u1 = u1.clamp_to(0.0, 1.0);
-    let inner = libm::log1pf(-(1.0 - u1) * fast::one_minus_exp_neg(2.0 / v));
+    let inner = fast::log1p(-(1.0 - u1) * fast::one_minus_exp_neg(2.0 / v));
     // w ∈ [0, 2] up to rounding.
     let w = (-v * inner).clamp_to(0.0, 2.0);
     let sin_psi = (w * (2.0 - w)).safe_sqrt();
@@ -84,7 +85,7 @@ pub(super) fn sample_cone(theta_c: f32, v: f32, u1: f32, u2: f32) -> f32 {
     };
     // d ∈ [0, 1] up to rounding: the nearer pole is at most 90° away.
     let half = (0.5 * d.clamp_to(0.0, 1.0)).safe_sqrt();
-    sign * (HALF_PI - 2.0 * half.safe_asin())
+    sign * (HALF_PI - 2.0 * fast::asin(half))
 }
 
 impl Material<'_> {

@@ -385,7 +385,7 @@ impl<'a> Material<'a> {
             None => {
                 // Isotropic residual: uniform on the sphere.
                 let x = 2.0 * u[1] - 1.0;
-                (x.safe_asin(), PI * (2.0 * u[2] - 1.0), None)
+                (fast::asin(x), PI * (2.0 * u[2] - 1.0), None)
             }
             Some((s, k, ur)) => {
                 let sk = s * self.n_outer + k;
