@@ -353,37 +353,24 @@ impl GpuMaterial {
                 ..Default::default()
             })
         };
-        let (tv, sv, av) = (view(&table), view(&sigma), view(&albedo));
-        let (cv, xv) = (view(&cdf), view(&xcdf));
+        let views = [&table, &sigma, &albedo, &cdf, &xcdf].map(view);
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        // Bindings 1 to 5: table, sigma, albedo, cdf, xcdf.
+        entries.extend(
+            (1u32..)
+                .zip(&views)
+                .map(|(binding, v)| wgpu::BindGroupEntry {
+                    binding,
+                    resource: wgpu::BindingResource::TextureView(v),
+                }),
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fiberlut material"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&tv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&sv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&av),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&cv),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::TextureView(&xv),
-                },
-            ],
+            entries: &entries,
         });
         Ok(GpuMaterial {
             table_format,

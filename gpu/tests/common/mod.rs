@@ -83,18 +83,22 @@ impl Rng {
     }
 }
 
+/// The (lo, hi) of each parameter axis of `m`, in axis order.
+pub fn param_ranges(m: &Material) -> Vec<(f32, f32)> {
+    m.meta()
+        .axes
+        .iter()
+        .filter(|a| a.role == AxisRole::Param)
+        .map(|a| (a.lo as f32, a.hi as f32))
+        .collect()
+}
+
 /// `POINTS` points: half uniform (θi and φ a little beyond their ranges, to exercise the
 /// clamp and the wrap; parameters 10% beyond their axes), half drawn by the CPU importance
 /// sampler so the lobe peaks are well covered.
 pub fn points(m: &Material, seed: u64) -> Vec<GpuPoint> {
     let mut rng = Rng(seed);
-    let axes: Vec<(f32, f32)> = m
-        .meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .map(|a| (a.lo as f32, a.hi as f32))
-        .collect();
+    let axes = param_ranges(m);
     let mut out = Vec::with_capacity(POINTS);
     while out.len() < POINTS {
         let mut params = [0.0f32; 4];
@@ -424,13 +428,7 @@ fn rel_diff(a: f64, b: f64) -> f64 {
 /// 10% beyond their axes (the clamps), u uniform in [0, 1).
 pub fn sample_points(m: &Material, seed: u64) -> Vec<GpuPoint> {
     let mut rng = Rng(seed);
-    let axes: Vec<(f32, f32)> = m
-        .meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .map(|a| (a.lo as f32, a.hi as f32))
-        .collect();
+    let axes = param_ranges(m);
     (0..POINTS)
         .map(|_| {
             let mut params = [0.0f32; 4];
