@@ -469,6 +469,24 @@ pub struct Evaluator {
     sample: wgpu::ComputePipeline,
     /// Only from [`Evaluator::new`]'s WGSL module (the GLSL files hold the other three).
     sample_world: Option<wgpu::ComputePipeline>,
+    /// Groups 0 (material) and 1 (harness).
+    pipeline_layout: wgpu::PipelineLayout,
+}
+
+/// The compute pipeline of one entry point (module, entry point name) on `layout`.
+fn compute_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    (module, entry): (&wgpu::ShaderModule, &str),
+) -> wgpu::ComputePipeline {
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: Some(layout),
+        module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
 }
 
 /// The harness uniform (`FlutHarness`).
@@ -506,28 +524,12 @@ impl Evaluator {
             (&module, ENTRY_EVAL_TOTAL),
             (&module, ENTRY_SAMPLE_ALL),
         );
-        ev.sample_world = Some(ev.pipeline(device, (&module, ENTRY_SAMPLE_WORLD_ALL)));
+        ev.sample_world = Some(compute_pipeline(
+            device,
+            &ev.pipeline_layout,
+            (&module, ENTRY_SAMPLE_WORLD_ALL),
+        ));
         ev
-    }
-
-    fn pipeline(
-        &self,
-        device: &wgpu::Device,
-        (module, entry): (&wgpu::ShaderModule, &str),
-    ) -> wgpu::ComputePipeline {
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("fiberlut"),
-            bind_group_layouts: &[Some(&self.material_layout), Some(&self.harness_layout)],
-            immediate_size: 0,
-        });
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: Some(&layout),
-            module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        })
     }
 
     /// The harness pipelines from other modules holding the three entry points (module, entry
@@ -566,26 +568,18 @@ impl Evaluator {
                 storage(2, false),
             ],
         });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("fiberlut"),
             bind_group_layouts: &[Some(&material_layout), Some(&harness_layout)],
             immediate_size: 0,
         });
-        let pipeline = |(module, entry): (&wgpu::ShaderModule, &str)| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&layout),
-                module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
+        let pipeline = |m| compute_pipeline(device, &pipeline_layout, m);
         Evaluator {
             all: pipeline(all),
             total: pipeline(total),
             sample: pipeline(sample),
             sample_world: None,
+            pipeline_layout,
             material_layout,
             harness_layout,
         }

@@ -200,8 +200,8 @@ float flut_wrap_angle(float x_8) {
         return x_8;
     }
     float y = ((x_8 + FLUT_PI) - (6.2831855 * floor(((x_8 + FLUT_PI) / 6.2831855))));
-    float w_1 = (y - FLUT_PI);
-    return ((w_1 <= -3.1415927) ? (w_1 + 6.2831855) : w_1);
+    float w_2 = (y - FLUT_PI);
+    return ((w_2 <= -3.1415927) ? (w_2 + 6.2831855) : w_2);
 }
 
 float flut_i0_minus_one_small(float x_9) {
@@ -244,9 +244,9 @@ FlutCell flut_locate_x(FlutAxis g, float x_11) {
     if ((g.nodes < 2u)) {
         return FlutCell(0u, 0.0);
     }
-    float s_4 = clamp(((x_11 - g.x0_) * g.scale), 0.0, float((g.nodes - 1u)));
-    uint i_4 = min(uint(s_4), (g.nodes - 2u));
-    return FlutCell(i_4, clamp((s_4 - float(i_4)), 0.0, 1.0));
+    float s_5 = clamp(((x_11 - g.x0_) * g.scale), 0.0, float((g.nodes - 1u)));
+    uint i_4 = min(uint(s_5), (g.nodes - 2u));
+    return FlutCell(i_4, clamp((s_5 - float(i_4)), 0.0, 1.0));
 }
 
 FlutCell flut_locate(FlutAxis g_1, float v_1) {
@@ -311,15 +311,15 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
                     uint _e41 = c.param[_e39];
                     uint base = ((_e41 * g_2.nodes) + _e31.i);
                     uint _e47 = k;
-                    float w_2 = c.w[_e47];
+                    float w_3 = c.w[_e47];
                     uint _e51 = k;
                     c.param[_e51] = base;
                     uint _e54 = k;
-                    c.w[_e54] = (w_2 * (1.0 - _e31.t));
+                    c.w[_e54] = (w_3 * (1.0 - _e31.t));
                     uint _e61 = k;
                     c.param[(m_1 + _e61)] = (base + 1u);
                     uint _e67 = k;
-                    c.w[(m_1 + _e67)] = (w_2 * _e31.t);
+                    c.w[(m_1 + _e67)] = (w_3 * _e31.t);
                     uint _e73 = k;
                     c.theta_i[(m_1 + _e73)] = 0u;
                 }
@@ -344,11 +344,11 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
         }
         {
             uint _e97 = k_1;
-            float w_3 = c.w[_e97];
+            float w_4 = c.w[_e97];
             uint _e101 = k_1;
             c.theta_i[_e101] = _e89.i;
             uint _e105 = k_1;
-            c.w[_e105] = (w_3 * (1.0 - _e89.t));
+            c.w[_e105] = (w_4 * (1.0 - _e89.t));
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param[_e116];
@@ -356,7 +356,7 @@ FlutCorners flut_corners(vec3 params, float theta_i) {
             uint _e120 = k_1;
             c.theta_i[(m_2 + _e120)] = (_e89.i + 1u);
             uint _e127 = k_1;
-            c.w[(m_2 + _e127)] = (w_3 * _e89.t);
+            c.w[(m_2 + _e127)] = (w_4 * _e89.t);
         }
     }
     c.n = (2u * m_2);
@@ -382,8 +382,8 @@ FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float thet
         }
         {
             uint _e15 = k_2;
-            float w_4 = c_1.w[_e15];
-            if ((w_4 == 0.0)) {
+            float w_5 = c_1.w[_e15];
+            if ((w_5 == 0.0)) {
                 continue;
             }
             uint _e21 = _group_0_binding_0_cs.param_nodes;
@@ -391,8 +391,8 @@ FlutRecord flut_lobe_record(uint slot, FlutCorners c_1, FlutCell phi, float thet
             uint layer = ((slot * _e21) + c_1.param[_e24]);
             uint _e28 = k_2;
             uint y_1 = c_1.theta_i[_e28];
-            float w0_ = (w_4 * (1.0 - phi.t));
-            float w1_ = (w_4 * phi.t);
+            float w0_ = (w_5 * (1.0 - phi.t));
+            float w1_ = (w_5 * phi.t);
             vec4 a0_ = texelFetch(_group_0_binding_1_cs, ivec3(uvec2(phi.i, y_1), layer), 0);
             vec4 a1_ = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi.i + 1u), y_1), layer), 0);
             vec4 _e48 = acc;
@@ -432,8 +432,8 @@ vec3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_13, FlutCell phi_
         }
         {
             uint _e33 = k_3;
-            float w_5 = c_2.w[_e33];
-            if ((w_5 == 0.0)) {
+            float w_6 = c_2.w[_e33];
+            if ((w_6 == 0.0)) {
                 continue;
             }
             uint _e39 = _group_0_binding_0_cs.param_nodes;
@@ -450,7 +450,7 @@ vec3 flut_dense_value(uint slot_1, FlutCorners c_2, FlutCell x_13, FlutCell phi_
             vec4 _e88 = texelFetch(_group_0_binding_1_cs, ivec3(uvec2((phi_1.i + 1u), (x_13.i + 1u)), layer_1), 0);
             vec3 e_2 = _e88.xyz;
             vec3 _e90 = r;
-            r = (_e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2))));
+            r = (_e90 + (w_6 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2))));
         }
     }
     uint _e105 = _group_0_binding_0_cs.table_grey;
@@ -817,8 +817,35 @@ float flut_node_weight(uint s_2, FlutCorners c_4, uint k_6) {
     return _e16.w;
 }
 
-float flut_rescaled(float offset, float w) {
-    float _e5 = flut_clamp((offset / w), FLUT_U_LO, FLUT_U_HI);
+float flut_slot_weight(uint s_3, FlutCorners c_5) {
+    float w = 0.0;
+    uint k_7 = 0u;
+    bool loop_init_7 = true;
+    while(true) {
+        if (!loop_init_7) {
+            uint _e18 = k_7;
+            k_7 = (_e18 + 1u);
+        }
+        loop_init_7 = false;
+        uint _e6 = k_7;
+        if ((_e6 < c_5.n)) {
+        } else {
+            break;
+        }
+        {
+            float _e9 = w;
+            uint _e10 = k_7;
+            float _e11 = flut_node_weight(s_3, c_5, _e10);
+            uint _e13 = k_7;
+            w = (_e9 + (_e11 * c_5.w[_e13]));
+        }
+    }
+    float _e20 = w;
+    return _e20;
+}
+
+float flut_rescaled(float offset, float w_1) {
+    float _e5 = flut_clamp((offset / w_1), FLUT_U_LO, FLUT_U_HI);
     return _e5;
 }
 
@@ -834,13 +861,13 @@ void main() {
     float _e20 = _group_1_binding_0_cs.blur;
     FlutEval _e22 = flut_eval(p_1.theta_i, p_1.theta_o, p_1.phi, p_1.params.xyz, FlutLod(_e17, _e20));
     uint o = (6u * id.x);
-    bool loop_init_7 = true;
+    bool loop_init_8 = true;
     while(true) {
-        if (!loop_init_7) {
+        if (!loop_init_8) {
             uint _e41 = l;
             l = (_e41 + 1u);
         }
-        loop_init_7 = false;
+        loop_init_8 = false;
         uint _e28 = l;
         if ((_e28 < 4u)) {
         } else {

@@ -239,8 +239,8 @@ float flut_wrap_angle(
         return x_8;
     }
     float y = (x_8 + FLUT_PI) - (6.2831855 * metal::floor((x_8 + FLUT_PI) / 6.2831855));
-    float w_1 = y - FLUT_PI;
-    return (w_1 <= -3.1415927) ? (w_1 + 6.2831855) : w_1;
+    float w_2 = y - FLUT_PI;
+    return (w_2 <= -3.1415927) ? (w_2 + 6.2831855) : w_2;
 }
 
 float flut_i0_minus_one_small(
@@ -299,9 +299,9 @@ FlutCell flut_locate_x(
     if (g.nodes < 2u) {
         return FlutCell {0u, 0.0};
     }
-    float s_4 = metal::clamp((x_11 - g.x0_) * g.scale, 0.0, static_cast<float>(g.nodes - 1u));
-    uint i_4 = metal::min(naga_f2u32(s_4), g.nodes - 2u);
-    return FlutCell {i_4, metal::clamp(s_4 - static_cast<float>(i_4), 0.0, 1.0)};
+    float s_5 = metal::clamp((x_11 - g.x0_) * g.scale, 0.0, static_cast<float>(g.nodes - 1u));
+    uint i_4 = metal::min(naga_f2u32(s_5), g.nodes - 2u);
+    return FlutCell {i_4, metal::clamp(s_5 - static_cast<float>(i_4), 0.0, 1.0)};
 }
 
 FlutCell flut_locate(
@@ -379,15 +379,15 @@ FlutCorners flut_corners(
                     uint _e41 = c.param.inner[_e39];
                     uint base = (_e41 * g_2.nodes) + _e31.i;
                     uint _e47 = k;
-                    float w_2 = c.w.inner[_e47];
+                    float w_3 = c.w.inner[_e47];
                     uint _e51 = k;
                     c.param.inner[_e51] = base;
                     uint _e54 = k;
-                    c.w.inner[_e54] = w_2 * (1.0 - _e31.t);
+                    c.w.inner[_e54] = w_3 * (1.0 - _e31.t);
                     uint _e61 = k;
                     c.param.inner[m_1 + _e61] = base + 1u;
                     uint _e67 = k;
-                    c.w.inner[m_1 + _e67] = w_2 * _e31.t;
+                    c.w.inner[m_1 + _e67] = w_3 * _e31.t;
                     uint _e73 = k;
                     c.theta_i.inner[m_1 + _e73] = 0u;
                 }
@@ -415,11 +415,11 @@ FlutCorners flut_corners(
         }
         {
             uint _e97 = k_1;
-            float w_3 = c.w.inner[_e97];
+            float w_4 = c.w.inner[_e97];
             uint _e101 = k_1;
             c.theta_i.inner[_e101] = _e89.i;
             uint _e105 = k_1;
-            c.w.inner[_e105] = w_3 * (1.0 - _e89.t);
+            c.w.inner[_e105] = w_4 * (1.0 - _e89.t);
             uint _e112 = k_1;
             uint _e116 = k_1;
             uint _e118 = c.param.inner[_e116];
@@ -427,7 +427,7 @@ FlutCorners flut_corners(
             uint _e120 = k_1;
             c.theta_i.inner[m_2 + _e120] = _e89.i + 1u;
             uint _e127 = k_1;
-            c.w.inner[m_2 + _e127] = w_3 * _e89.t;
+            c.w.inner[m_2 + _e127] = w_4 * _e89.t;
         }
     }
     c.n = 2u * m_2;
@@ -464,8 +464,8 @@ FlutRecord flut_lobe_record(
         }
         {
             uint _e15 = k_2;
-            float w_4 = c_1.w.inner[_e15];
-            if (w_4 == 0.0) {
+            float w_5 = c_1.w.inner[_e15];
+            if (w_5 == 0.0) {
                 continue;
             }
             uint _e21 = flut_material.param_nodes;
@@ -473,8 +473,8 @@ FlutRecord flut_lobe_record(
             uint layer = (slot * _e21) + c_1.param.inner[_e24];
             uint _e28 = k_2;
             uint y_1 = c_1.theta_i.inner[_e28];
-            float w0_ = w_4 * (1.0 - phi.t);
-            float w1_ = w_4 * phi.t;
+            float w0_ = w_5 * (1.0 - phi.t);
+            float w1_ = w_5 * phi.t;
             metal::float4 a0_ = flut_table.read(metal::uint2(metal::uint2(phi.i, y_1)), layer, 0);
             metal::float4 a1_ = flut_table.read(metal::uint2(metal::uint2(phi.i + 1u, y_1)), layer, 0);
             metal::float4 _e48 = acc;
@@ -524,8 +524,8 @@ metal::float3 flut_dense_value(
         }
         {
             uint _e33 = k_3;
-            float w_5 = c_2.w.inner[_e33];
-            if (w_5 == 0.0) {
+            float w_6 = c_2.w.inner[_e33];
+            if (w_6 == 0.0) {
                 continue;
             }
             uint _e39 = flut_material.param_nodes;
@@ -542,7 +542,7 @@ metal::float3 flut_dense_value(
             metal::float4 _e88 = flut_table.read(metal::uint2(metal::uint2(phi_1.i + 1u, x_13.i + 1u)), layer_1, 0);
             metal::float3 e_2 = _e88.xyz;
             metal::float3 _e90 = r;
-            r = _e90 + (w_5 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2)));
+            r = _e90 + (w_6 * ((((w00_ * a_5) + (w01_ * b_1)) + (w10_ * d_5)) + (w11_ * e_2)));
         }
     }
     uint _e105 = flut_material.table_grey;
@@ -1111,11 +1111,46 @@ float flut_node_weight(
     return _e16.w;
 }
 
+float flut_slot_weight(
+    uint s_3,
+    FlutCorners c_5,
+    constant FlutMaterial& flut_material,
+    metal::texture2d_array<float, metal::access::sample> flut_albedo
+) {
+    float w = 0.0;
+    uint k_7 = 0u;
+    uint2 loop_bound_9 = uint2(4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (metal::all(loop_bound_9 == uint2(0u))) { break; }
+        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e18 = k_7;
+            k_7 = _e18 + 1u;
+        }
+        loop_init_7 = false;
+        uint _e6 = k_7;
+        if (_e6 < c_5.n) {
+        } else {
+            break;
+        }
+        {
+            float _e9 = w;
+            uint _e10 = k_7;
+            float _e11 = flut_node_weight(s_3, c_5, _e10, flut_material, flut_albedo);
+            uint _e13 = k_7;
+            w = _e9 + (_e11 * c_5.w.inner[_e13]);
+        }
+    }
+    float _e20 = w;
+    return _e20;
+}
+
 float flut_rescaled(
     float offset,
-    float w
+    float w_1
 ) {
-    float _e5 = flut_clamp(offset / w, FLUT_U_LO, FLUT_U_HI);
+    float _e5 = flut_clamp(offset / w_1, FLUT_U_LO, FLUT_U_HI);
     return _e5;
 }
 
@@ -1140,9 +1175,7 @@ FlutSample flut_sample(
     FlutMixture mix = {};
     uint n = 0u;
     float dropped_1 = 0.0;
-    uint s_3 = 0u;
-    float sw = {};
-    uint k_7 = {};
+    uint s_4 = 0u;
     uint k_8 = {};
     uint i_1 = 1u;
     uint j_2 = {};
@@ -1206,55 +1239,30 @@ FlutSample flut_sample(
     }
     float _e59 = ti_1;
     FlutCorners _e60 = flut_corners(params_4, _e59, flut_material);
-    uint2 loop_bound_9 = uint2(4294967295u);
-    bool loop_init_7 = true;
+    uint2 loop_bound_10 = uint2(4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (metal::all(loop_bound_9 == uint2(0u))) { break; }
-        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
-        if (!loop_init_7) {
-            uint _e138 = s_3;
-            s_3 = _e138 + 1u;
+        if (metal::all(loop_bound_10 == uint2(0u))) { break; }
+        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+        if (!loop_init_8) {
+            uint _e120 = s_4;
+            s_4 = _e120 + 1u;
         }
-        loop_init_7 = false;
-        uint _e68 = s_3;
+        loop_init_8 = false;
+        uint _e68 = s_4;
         uint _e71 = flut_material.n_slots;
         if (_e68 < _e71) {
         } else {
             break;
         }
         {
-            uint _e77 = s_3;
+            uint _e77 = s_4;
             uint _e79 = flut_material.slot_lobe[_e77];
             if ((lod_3.lobe_mask & (1u << _e79)) == 0u) {
-                sw = 0.0;
-                k_7 = 0u;
-                uint2 loop_bound_10 = uint2(4294967295u);
-                bool loop_init_8 = true;
-                while(true) {
-                    if (metal::all(loop_bound_10 == uint2(0u))) { break; }
-                    loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
-                    if (!loop_init_8) {
-                        uint _e101 = k_7;
-                        k_7 = _e101 + 1u;
-                    }
-                    loop_init_8 = false;
-                    uint _e88 = k_7;
-                    if (_e88 < _e60.n) {
-                    } else {
-                        break;
-                    }
-                    {
-                        float _e91 = sw;
-                        uint _e92 = s_3;
-                        uint _e93 = k_7;
-                        float _e94 = flut_node_weight(_e92, _e60, _e93, flut_material, flut_albedo);
-                        uint _e96 = k_7;
-                        sw = _e91 + (_e94 * _e60.w.inner[_e96]);
-                    }
-                }
-                float _e103 = dropped_1;
-                float _e104 = sw;
-                dropped_1 = _e103 + _e104;
+                float _e84 = dropped_1;
+                uint _e85 = s_4;
+                float _e86 = flut_slot_weight(_e85, _e60, flut_material, flut_albedo);
+                dropped_1 = _e84 + _e86;
                 continue;
             }
             k_8 = 0u;
@@ -1264,49 +1272,49 @@ FlutSample flut_sample(
                 if (metal::all(loop_bound_11 == uint2(0u))) { break; }
                 loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
                 if (!loop_init_9) {
-                    uint _e135 = k_8;
-                    k_8 = _e135 + 1u;
+                    uint _e117 = k_8;
+                    k_8 = _e117 + 1u;
                 }
                 loop_init_9 = false;
-                uint _e108 = k_8;
-                if (_e108 < _e60.n) {
+                uint _e90 = k_8;
+                if (_e90 < _e60.n) {
                 } else {
                     break;
                 }
                 {
-                    uint _e112 = k_8;
-                    uint _e114 = s_3;
-                    uint _e115 = k_8;
-                    float _e116 = flut_node_weight(_e114, _e60, _e115, flut_material, flut_albedo);
-                    float wk = _e60.w.inner[_e112] * _e116;
+                    uint _e94 = k_8;
+                    uint _e96 = s_4;
+                    uint _e97 = k_8;
+                    float _e98 = flut_node_weight(_e96, _e60, _e97, flut_material, flut_albedo);
+                    float wk = _e60.w.inner[_e94] * _e98;
                     if (wk > 0.0) {
-                        uint _e121 = n;
-                        mix.w.inner[_e121] = wk;
-                        uint _e124 = n;
-                        uint _e126 = s_3;
-                        uint _e129 = k_8;
-                        mix.id.inner[_e124] = (_e126 << 8u) | _e129;
-                        uint _e132 = n;
-                        n = _e132 + 1u;
+                        uint _e103 = n;
+                        mix.w.inner[_e103] = wk;
+                        uint _e106 = n;
+                        uint _e108 = s_4;
+                        uint _e111 = k_8;
+                        mix.id.inner[_e106] = (_e108 << 8u) | _e111;
+                        uint _e114 = n;
+                        n = _e114 + 1u;
                     }
                 }
             }
         }
     }
-    float _e140 = dropped_1;
-    if (_e140 > 0.0) {
-        uint _e144 = n;
-        float _e146 = dropped_1;
-        mix.w.inner[_e144] = _e146;
-        uint _e148 = n;
-        mix.id.inner[_e148] = 65535u;
-        uint _e152 = n;
-        n = _e152 + 1u;
+    float _e122 = dropped_1;
+    if (_e122 > 0.0) {
+        uint _e126 = n;
+        float _e128 = dropped_1;
+        mix.w.inner[_e126] = _e128;
+        uint _e130 = n;
+        mix.id.inner[_e130] = 65535u;
+        uint _e134 = n;
+        n = _e134 + 1u;
     }
-    uint _e154 = n;
-    if (_e154 == 0u) {
-        FlutSample _e157 = out_1;
-        return _e157;
+    uint _e136 = n;
+    if (_e136 == 0u) {
+        FlutSample _e139 = out_1;
+        return _e139;
     }
     uint2 loop_bound_12 = uint2(4294967295u);
     bool loop_init_10 = true;
@@ -1314,57 +1322,57 @@ FlutSample flut_sample(
         if (metal::all(loop_bound_12 == uint2(0u))) { break; }
         loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
         if (!loop_init_10) {
-            uint _e215 = i_1;
-            i_1 = _e215 + 1u;
+            uint _e197 = i_1;
+            i_1 = _e197 + 1u;
         }
         loop_init_10 = false;
-        uint _e160 = i_1;
-        uint _e161 = n;
-        if (_e160 < _e161) {
+        uint _e142 = i_1;
+        uint _e143 = n;
+        if (_e142 < _e143) {
         } else {
             break;
         }
         {
-            uint _e164 = i_1;
-            float wi_3 = mix.w.inner[_e164];
-            uint _e168 = i_1;
-            uint ii = mix.id.inner[_e168];
-            uint _e171 = i_1;
-            j_2 = _e171;
+            uint _e146 = i_1;
+            float wi_3 = mix.w.inner[_e146];
+            uint _e150 = i_1;
+            uint ii = mix.id.inner[_e150];
+            uint _e153 = i_1;
+            j_2 = _e153;
             uint2 loop_bound_13 = uint2(4294967295u);
             while(true) {
                 if (metal::all(loop_bound_13 == uint2(0u))) { break; }
                 loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
-                uint _e173 = j_2;
-                if (_e173 > 0u) {
-                    uint _e179 = j_2;
-                    float _e183 = mix.w.inner[_e179 - 1u];
-                    local_16 = _e183 > wi_3;
+                uint _e155 = j_2;
+                if (_e155 > 0u) {
+                    uint _e161 = j_2;
+                    float _e165 = mix.w.inner[_e161 - 1u];
+                    local_16 = _e165 > wi_3;
                 } else {
                     local_16 = false;
                 }
-                bool _e186 = local_16;
-                if (_e186) {
+                bool _e168 = local_16;
+                if (_e168) {
                 } else {
                     break;
                 }
                 {
+                    uint _e170 = j_2;
+                    uint _e173 = j_2;
+                    float _e177 = mix.w.inner[_e173 - 1u];
+                    mix.w.inner[_e170] = _e177;
+                    uint _e179 = j_2;
+                    uint _e182 = j_2;
+                    uint _e186 = mix.id.inner[_e182 - 1u];
+                    mix.id.inner[_e179] = _e186;
                     uint _e188 = j_2;
-                    uint _e191 = j_2;
-                    float _e195 = mix.w.inner[_e191 - 1u];
-                    mix.w.inner[_e188] = _e195;
-                    uint _e197 = j_2;
-                    uint _e200 = j_2;
-                    uint _e204 = mix.id.inner[_e200 - 1u];
-                    mix.id.inner[_e197] = _e204;
-                    uint _e206 = j_2;
-                    j_2 = _e206 - 1u;
+                    j_2 = _e188 - 1u;
                 }
             }
-            uint _e209 = j_2;
-            mix.w.inner[_e209] = wi_3;
-            uint _e212 = j_2;
-            mix.id.inner[_e212] = ii;
+            uint _e191 = j_2;
+            mix.w.inner[_e191] = wi_3;
+            uint _e194 = j_2;
+            mix.id.inner[_e194] = ii;
         }
     }
     uint2 loop_bound_14 = uint2(4294967295u);
@@ -1373,180 +1381,180 @@ FlutSample flut_sample(
         if (metal::all(loop_bound_14 == uint2(0u))) { break; }
         loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
         if (!loop_init_11) {
-            uint _e231 = i_2;
-            i_2 = _e231 + 1u;
+            uint _e213 = i_2;
+            i_2 = _e213 + 1u;
         }
         loop_init_11 = false;
-        uint _e221 = i_2;
-        uint _e222 = n;
-        if (_e221 < _e222) {
+        uint _e203 = i_2;
+        uint _e204 = n;
+        if (_e203 < _e204) {
         } else {
             break;
         }
         {
-            float _e224 = all;
-            uint _e226 = i_2;
-            float _e228 = mix.w.inner[_e226];
-            all = _e224 + _e228;
+            float _e206 = all;
+            uint _e208 = i_2;
+            float _e210 = mix.w.inner[_e208];
+            all = _e206 + _e210;
         }
     }
-    float _e234 = all;
-    float goal_1 = u_5.x * _e234;
-    uint _e239 = n;
-    uint _e243 = mix.id.inner[_e239 - 1u];
-    chosen = _e243;
-    float _e245 = acc_1;
-    uint _e248 = n;
-    float _e252 = mix.w.inner[_e248 - 1u];
-    float _e253 = flut_rescaled(goal_1 - _e245, _e252);
-    ur = _e253;
+    float _e216 = all;
+    float goal_1 = u_5.x * _e216;
+    uint _e221 = n;
+    uint _e225 = mix.id.inner[_e221 - 1u];
+    chosen = _e225;
+    float _e227 = acc_1;
+    uint _e230 = n;
+    float _e234 = mix.w.inner[_e230 - 1u];
+    float _e235 = flut_rescaled(goal_1 - _e227, _e234);
+    ur = _e235;
     uint2 loop_bound_15 = uint2(4294967295u);
     bool loop_init_12 = true;
     while(true) {
         if (metal::all(loop_bound_15 == uint2(0u))) { break; }
         loop_bound_15 -= uint2(loop_bound_15.y == 0u, 1u);
         if (!loop_init_12) {
-            uint _e295 = i_3;
-            i_3 = _e295 + 1u;
+            uint _e277 = i_3;
+            i_3 = _e277 + 1u;
         }
         loop_init_12 = false;
-        uint _e257 = i_3;
-        uint _e258 = n;
-        if (_e257 < _e258) {
+        uint _e239 = i_3;
+        uint _e240 = n;
+        if (_e239 < _e240) {
         } else {
             break;
         }
         {
-            float _e260 = acc_1;
-            uint _e262 = i_3;
-            float _e264 = mix.w.inner[_e262];
-            if (!((goal_1 < (_e260 + _e264)))) {
-                uint _e270 = i_3;
-                uint _e273 = n;
-                local_17 = (_e270 + 1u) == _e273;
+            float _e242 = acc_1;
+            uint _e244 = i_3;
+            float _e246 = mix.w.inner[_e244];
+            if (!((goal_1 < (_e242 + _e246)))) {
+                uint _e252 = i_3;
+                uint _e255 = n;
+                local_17 = (_e252 + 1u) == _e255;
             } else {
                 local_17 = true;
             }
-            bool _e276 = local_17;
-            if (_e276) {
-                uint _e278 = i_3;
-                uint _e280 = mix.id.inner[_e278];
-                chosen = _e280;
-                float _e281 = acc_1;
-                uint _e284 = i_3;
-                float _e286 = mix.w.inner[_e284];
-                float _e287 = flut_rescaled(goal_1 - _e281, _e286);
-                ur = _e287;
+            bool _e258 = local_17;
+            if (_e258) {
+                uint _e260 = i_3;
+                uint _e262 = mix.id.inner[_e260];
+                chosen = _e262;
+                float _e263 = acc_1;
+                uint _e266 = i_3;
+                float _e268 = mix.w.inner[_e266];
+                float _e269 = flut_rescaled(goal_1 - _e263, _e268);
+                ur = _e269;
                 break;
             }
-            float _e288 = acc_1;
-            uint _e290 = i_3;
-            float _e292 = mix.w.inner[_e290];
-            acc_1 = _e288 + _e292;
+            float _e270 = acc_1;
+            uint _e272 = i_3;
+            float _e274 = mix.w.inner[_e272];
+            acc_1 = _e270 + _e274;
         }
     }
-    uint _e297 = chosen;
-    bool found = _e297 != 65535u;
-    uint _e300 = chosen;
-    uint cs = _e300 >> 8u;
-    uint _e303 = chosen;
-    uint ck = _e303 & 255u;
+    uint _e279 = chosen;
+    bool found = _e279 != 65535u;
+    uint _e282 = chosen;
+    uint cs = _e282 >> 8u;
+    uint _e285 = chosen;
+    uint ck = _e285 & 255u;
     if (!(found)) {
-        float _e316 = flut_asin((2.0 * u_5.y) - 1.0);
-        to_1 = _e316;
+        float _e298 = flut_asin((2.0 * u_5.y) - 1.0);
+        to_1 = _e298;
         phi_3 = FLUT_PI * ((2.0 * u_5.z) - 1.0);
         out_1.lobe = 4u;
     } else {
-        uint _e326 = flut_node_layer(cs, _e60, ck, flut_material);
+        uint _e308 = flut_node_layer(cs, _e60, ck, flut_material);
         sign_u = u_5.z;
-        uint _e333 = flut_material.representation;
-        if (_e333 == 1u) {
+        uint _e315 = flut_material.representation;
+        if (_e315 == 1u) {
             uint nx = flut_material.theta_o.nodes;
-            float _e345 = flut_material.theta_o.step;
-            FlutDist marginal = FlutDist {1u, _e326, 0u, 0.0, nx, _e345};
-            float _e348 = ur;
-            float _e351 = flut_dist_cum(marginal, nx - 1u, flut_cdf, flut_xcdf);
-            FlutCell _e353 = flut_search(marginal, _e348 * _e351, flut_cdf, flut_xcdf);
-            float _e355 = flut_dist_f(marginal, _e353.i, flut_material, flut_table, flut_cdf);
-            float _e359 = flut_dist_f(marginal, _e353.i + 1u, flut_material, flut_table, flut_cdf);
-            float _e361 = flut_linear_sample(_e355, _e359, _e353.t);
-            float _e365 = flut_material.theta_o.x0_;
-            float _e372 = flut_material.theta_o.step;
-            float x_17 = _e365 + ((static_cast<float>(_e353.i) + _e361) * _e372);
-            uint _e380 = flut_material.phi.nodes;
-            float _e384 = flut_material.phi.step;
-            FlutDist row = FlutDist {2u, _e326, _e353.i, _e361, _e380, _e384};
-            float _e387 = flut_dist_sample(row, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
-            float _e390 = flut_clamp(_e387, 0.0, FLUT_PI);
-            phi_abs = _e390;
-            float _e393 = flut_clamp(x_17, -1.0, 1.0);
-            float _e394 = flut_asin(_e393);
-            to_1 = _e394;
+            float _e327 = flut_material.theta_o.step;
+            FlutDist marginal = FlutDist {1u, _e308, 0u, 0.0, nx, _e327};
+            float _e330 = ur;
+            float _e333 = flut_dist_cum(marginal, nx - 1u, flut_cdf, flut_xcdf);
+            FlutCell _e335 = flut_search(marginal, _e330 * _e333, flut_cdf, flut_xcdf);
+            float _e337 = flut_dist_f(marginal, _e335.i, flut_material, flut_table, flut_cdf);
+            float _e341 = flut_dist_f(marginal, _e335.i + 1u, flut_material, flut_table, flut_cdf);
+            float _e343 = flut_linear_sample(_e337, _e341, _e335.t);
+            float _e347 = flut_material.theta_o.x0_;
+            float _e354 = flut_material.theta_o.step;
+            float x_17 = _e347 + ((static_cast<float>(_e335.i) + _e343) * _e354);
+            uint _e362 = flut_material.phi.nodes;
+            float _e366 = flut_material.phi.step;
+            FlutDist row = FlutDist {2u, _e308, _e335.i, _e343, _e362, _e366};
+            float _e369 = flut_dist_sample(row, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
+            float _e372 = flut_clamp(_e369, 0.0, FLUT_PI);
+            phi_abs = _e372;
+            float _e375 = flut_clamp(x_17, -1.0, 1.0);
+            float _e376 = flut_asin(_e375);
+            to_1 = _e376;
         } else {
-            uint _e401 = flut_material.phi.nodes;
-            float _e405 = flut_material.phi.step;
-            FlutDist row_1 = FlutDist {0u, _e326, _e60.theta_i.inner[ck], 0.0, _e401, _e405};
-            float _e409 = flut_dist_sample(row_1, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
-            float _e412 = flut_clamp(_e409, 0.0, FLUT_PI);
-            phi_abs = _e412;
-            FlutAxis _e415 = flut_material.phi;
-            float _e416 = phi_abs;
-            FlutCell _e417 = flut_locate(_e415, _e416);
-            float _e418 = ti_1;
-            FlutRecord _e419 = flut_lobe_record(cs, _e60, _e417, _e418, flut_material, flut_table, flut_sigma);
-            float _e423 = flut_clamp(lod_3.blur, 0.0, 1000.0);
-            float _e424 = ur;
-            u_rad = (2.0 * _e424) - 1.0;
-            float _e430 = ur;
-            if (_e430 < 0.5) {
-                float _e433 = ur;
-                u_rad = 2.0 * _e433;
+            uint _e383 = flut_material.phi.nodes;
+            float _e387 = flut_material.phi.step;
+            FlutDist row_1 = FlutDist {0u, _e308, _e60.theta_i.inner[ck], 0.0, _e383, _e387};
+            float _e391 = flut_dist_sample(row_1, u_5.y, flut_material, flut_table, flut_cdf, flut_xcdf);
+            float _e394 = flut_clamp(_e391, 0.0, FLUT_PI);
+            phi_abs = _e394;
+            FlutAxis _e397 = flut_material.phi;
+            float _e398 = phi_abs;
+            FlutCell _e399 = flut_locate(_e397, _e398);
+            float _e400 = ti_1;
+            FlutRecord _e401 = flut_lobe_record(cs, _e60, _e399, _e400, flut_material, flut_table, flut_sigma);
+            float _e405 = flut_clamp(lod_3.blur, 0.0, 1000.0);
+            float _e406 = ur;
+            u_rad = (2.0 * _e406) - 1.0;
+            float _e412 = ur;
+            if (_e412 < 0.5) {
+                float _e415 = ur;
+                u_rad = 2.0 * _e415;
             }
-            float _e442 = u_rad;
-            float _e444 = flut_sample_cone(_e419.theta_cone, (_e419.sigma * _e419.sigma) + (_e423 * _e423), _e442, u_5.z);
-            to_1 = _e444;
-            float _e445 = ur;
-            sign_u = _e445;
+            float _e424 = u_rad;
+            float _e426 = flut_sample_cone(_e401.theta_cone, (_e401.sigma * _e401.sigma) + (_e405 * _e405), _e424, u_5.z);
+            to_1 = _e426;
+            float _e427 = ur;
+            sign_u = _e427;
         }
-        float _e446 = phi_abs;
-        phi_3 = _e446;
-        float _e447 = sign_u;
-        if (_e447 < 0.5) {
-            float _e450 = phi_abs;
-            phi_3 = -(_e450);
+        float _e428 = phi_abs;
+        phi_3 = _e428;
+        float _e429 = sign_u;
+        if (_e429 < 0.5) {
+            float _e432 = phi_abs;
+            phi_3 = -(_e432);
         }
-        uint _e456 = flut_material.slot_lobe[cs];
-        out_1.lobe = _e456;
+        uint _e438 = flut_material.slot_lobe[cs];
+        out_1.lobe = _e438;
     }
     if (flip) {
-        float _e457 = to_1;
-        to_1 = -(_e457);
+        float _e439 = to_1;
+        to_1 = -(_e439);
     }
-    float _e459 = to_1;
-    float _e460 = phi_3;
-    FlutEval _e461 = flut_eval(theta_i_in_1, _e459, _e460, params_4, lod_3, flut_material, flut_table, flut_sigma, flut_albedo);
-    if (!(!((_e461.pdf > 0.0)))) {
-        bool _e470 = flut_is_finite(_e461.pdf);
-        local_18 = !(_e470);
+    float _e441 = to_1;
+    float _e442 = phi_3;
+    FlutEval _e443 = flut_eval(theta_i_in_1, _e441, _e442, params_4, lod_3, flut_material, flut_table, flut_sigma, flut_albedo);
+    if (!(!((_e443.pdf > 0.0)))) {
+        bool _e452 = flut_is_finite(_e443.pdf);
+        local_18 = !(_e452);
     } else {
         local_18 = true;
     }
-    bool _e473 = local_18;
-    if (_e473) {
-        FlutSample _e474 = out_1;
-        return _e474;
+    bool _e455 = local_18;
+    if (_e455) {
+        FlutSample _e456 = out_1;
+        return _e456;
     }
     out_1.valid = true;
-    float _e478 = to_1;
-    out_1.theta_o = _e478;
-    float _e480 = phi_3;
-    float _e481 = flut_wrap_angle(_e480);
-    out_1.phi = _e481;
-    out_1.pdf = _e461.pdf;
-    out_1.value = _e461.total;
-    out_1.weight = _e461.total * (1.0 / _e461.pdf);
-    FlutSample _e492 = out_1;
-    return _e492;
+    float _e460 = to_1;
+    out_1.theta_o = _e460;
+    float _e462 = phi_3;
+    float _e463 = flut_wrap_angle(_e462);
+    out_1.phi = _e463;
+    out_1.pdf = _e443.pdf;
+    out_1.value = _e443.total;
+    out_1.weight = _e443.total * (1.0 / _e443.pdf);
+    FlutSample _e474 = out_1;
+    return _e474;
 }
 
 FlutWorldSample flut_sample_world(

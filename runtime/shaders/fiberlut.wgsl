@@ -669,6 +669,15 @@ struct FlutMixture {
     id: array<u32, 65>,
 }
 
+// Σ_k w_k Ā_{s,k}: slot s's mean-channel albedo at the query (Material::slot_weight).
+fn flut_slot_weight(s: u32, c: FlutCorners) -> f32 {
+    var w = 0.0;
+    for (var k = 0u; k < c.n; k++) {
+        w += flut_node_weight(s, c, k) * c.w[k];
+    }
+    return w;
+}
+
 fn flut_rescaled(offset: f32, w: f32) -> f32 {
     return flut_clamp(offset / w, FLUT_U_LO, FLUT_U_HI);
 }
@@ -698,11 +707,7 @@ fn flut_sample(theta_i_in: f32, params: vec3<f32>, u_in: vec3<f32>, lod: FlutLod
     var dropped = 0.0;
     for (var s = 0u; s < flut_material.n_slots; s++) {
         if (lod.lobe_mask & (1u << flut_material.slot_lobe[s])) == 0u {
-            var sw = 0.0;
-            for (var k = 0u; k < c.n; k++) {
-                sw += flut_node_weight(s, c, k) * c.w[k];
-            }
-            dropped += sw;
+            dropped += flut_slot_weight(s, c);
             continue;
         }
         for (var k = 0u; k < c.n; k++) {

@@ -200,12 +200,7 @@ pub fn check_lods(
     let got = ev
         .eval(gpu, &gm, &pts, lods.1)
         .unwrap_or_else(|e| panic!("{label}: {e}"));
-    let n_params = m
-        .meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .count();
+    let n_params = param_ranges(m).len();
     let cpu: Vec<(fiberlut::Eval, f32)> = pts
         .iter()
         .map(|p| {
@@ -350,23 +345,34 @@ pub fn synthetic() -> Vec<u8> {
     b.to_bytes().unwrap()
 }
 
-/// Every shipped table at both LODs of [`shipped_lods`], on `ev`'s pipelines; labels start
-/// with `language`.
-pub fn check_shipped(gpu: &Gpu, ev: &Evaluator, language: &str) -> Vec<(String, Worst)> {
+/// `run(label, material, lod, seed)` on every material of every shipped table at both LODs
+/// of [`shipped_lods`]; labels start with `what`, seeds with `seed_base`.
+pub fn shipped_runs<T>(
+    what: &str,
+    seed_base: u64,
+    mut run: impl FnMut(&str, &Material, Lod, u64) -> T,
+) -> Vec<(String, T)> {
     let mut runs = Vec::new();
     for (t, name) in SHIPPED.iter().enumerate() {
         let bytes = shipped(name);
         let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
         for m in lut.materials() {
             for (k, (lod_name, lod)) in shipped_lods().iter().enumerate() {
-                let label = format!("{language} {name}/{} [{lod_name}]", m.name());
-                let seed = 1000 + 10 * t as u64 + k as u64;
-                let w = check_material(gpu, ev, &label, m, *lod, seed);
-                runs.push((label, w));
+                let label = format!("{what} {name}/{} [{lod_name}]", m.name());
+                let seed = seed_base + 10 * t as u64 + k as u64;
+                let r = run(&label, m, *lod, seed);
+                runs.push((label, r));
             }
         }
     }
     runs
+}
+
+/// Every shipped table at both LODs, on `ev`'s pipelines; labels start with `language`.
+pub fn check_shipped(gpu: &Gpu, ev: &Evaluator, language: &str) -> Vec<(String, Worst)> {
+    shipped_runs(language, 1000, |label, m, lod, seed| {
+        check_material(gpu, ev, label, m, lod, seed)
+    })
 }
 
 /// Sampling tolerances (docs/engines.md, "GPU test"): θo and φ to 1e-4 rad; the weight to
@@ -468,12 +474,7 @@ pub fn compare_samples(
     pts: &[GpuPoint],
     got: &[Option<GpuSample>],
 ) -> SampleWorst {
-    let n_params = m
-        .meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .count();
+    let n_params = param_ranges(m).len();
     let mut w = SampleWorst::default();
     for (p, g) in pts.iter().zip(got) {
         let q = Query {
@@ -534,22 +535,11 @@ pub fn check_sampling_shipped(
     ev: &Evaluator,
     language: &str,
 ) -> Vec<(String, SampleWorst)> {
-    let mut runs = Vec::new();
-    for (t, name) in SHIPPED.iter().enumerate() {
-        let bytes = shipped(name);
-        let lut = fiberlut::Lut::from_bytes(bytes.as_bytes()).unwrap();
-        for m in lut.materials() {
-            for (k, (lod_name, lod)) in shipped_lods().iter().enumerate() {
-                let label = format!("{language} sample {name}/{} [{lod_name}]", m.name());
-                let seed = 5000 + 10 * t as u64 + k as u64;
-                runs.push((
-                    label.clone(),
-                    check_sampling(gpu, ev, &label, m, *lod, seed),
-                ));
-            }
-        }
-    }
-    runs
+    shipped_runs(
+        &format!("{language} sample"),
+        5000,
+        |label, m, lod, seed| check_sampling(gpu, ev, label, m, lod, seed),
+    )
 }
 
 /// Assert every sampling run stayed within the tolerances, after printing all of them.
