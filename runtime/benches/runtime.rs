@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec};
 use fiberlut::format::Provenance;
+use fiberlut::rng::SplitMix64;
 use fiberlut::{AlignedBytes, Directions, Lut, Material, Query, Rgb};
 
 #[path = "reference/chiang16.rs"]
@@ -21,17 +22,6 @@ use chiang16::Chiang16Ref;
 
 const N: usize = 4096;
 const ROUNDS: usize = 21;
-
-struct Rng(u64);
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 40) as f32 / 16_777_216.0
-    }
-}
 
 /// Seed-like R/TT/TRT/residual lobes (β = 0.1, α = 2°) for the dense table.
 fn lobes(ti: f64, phi: f64) -> [LobeNode; 4] {
@@ -91,17 +81,17 @@ fn load(name: &str) -> AlignedBytes {
 
 /// Inputs: θi, θo uniform in sin, φ uniform, three sampling numbers.
 fn inputs() -> Vec<[f32; 7]> {
-    let mut r = Rng(1);
+    let mut r = SplitMix64::new(1);
     (0..N)
         .map(|_| {
             [
-                (2.0 * r.f32() - 1.0).asin(),
-                (2.0 * r.f32() - 1.0).asin(),
-                std::f32::consts::PI * (2.0 * r.f32() - 1.0),
-                r.f32(),
-                r.f32(),
-                r.f32(),
-                r.f32(),
+                (2.0 * r.next_f32() - 1.0).asin(),
+                (2.0 * r.next_f32() - 1.0).asin(),
+                std::f32::consts::PI * (2.0 * r.next_f32() - 1.0),
+                r.next_f32(),
+                r.next_f32(),
+                r.next_f32(),
+                r.next_f32(),
             ]
         })
         .collect()
@@ -142,11 +132,11 @@ fn main() {
     );
 
     // Reference: a pool of 1024 near-field instances at random offsets h, brown hair.
-    let mut r = Rng(7);
+    let mut r = SplitMix64::new(7);
     let pool: Vec<Chiang16Ref> = (0..1024)
         .map(|_| {
             Chiang16Ref::new(
-                1.98 * r.f32() - 0.99,
+                1.98 * r.next_f32() - 0.99,
                 1.55,
                 [0.42, 0.75, 1.5],
                 0.3,
