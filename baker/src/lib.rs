@@ -16,6 +16,7 @@ pub mod params;
 pub mod physics;
 pub mod render;
 pub mod report;
+pub mod scatter;
 pub mod stress;
 
 pub use params::FiberParams;

@@ -662,7 +662,7 @@ fn mc_table_against_fresh_mc() {
     use fiberlut_bake::bake::compute::{compute, units};
     use fiberlut_bake::bake::{manifest::Manifest, plan::plan, table::build_flut};
     use fiberlut_bake::report::histcmp::{bin_average, mc_values, relative_l2, select, z_scores};
-    use fiberlut_bake::report::material::table_values;
+    use fiberlut_bake::scatter::{lobe_means, Table};
 
     let path = std::env::var("MC_TABLE_MANIFEST").unwrap_or_else(|_| {
         concat!(env!("CARGO_MANIFEST_DIR"), "/../luts/default.toml").to_string()
@@ -716,7 +716,7 @@ fn mc_table_against_fresh_mc() {
         cfg.bins_phi = 36;
         cfg.scattering = job.scattering.unwrap_or_default();
         let mc = simulate(&cfg, &|_| {}).expect("valid");
-        let tv = bin_average(&mc, table_values(mat));
+        let tv = bin_average(&mc, lobe_means(Table::full(mat)));
         let (s, var) = mc_values(&mc, None);
         let x = select(&tv, None);
         let e = relative_l2(&x, &s, &var, mc.bin_solid_angle());

@@ -10,12 +10,12 @@
 
 use std::sync::OnceLock;
 
-use fiberlut::{AlignedBytes, Lut, Query, Representation, Rgb};
+use fiberlut::{AlignedBytes, Angles, Lut, Representation, Rgb};
 use fiberlut_bake::bake::inline::model_table;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
+use fiberlut_bake::scatter::{Model, Table};
 use fiberlut_bake::stress::{
-    check_model_albedo, check_model_point, check_table_albedo, check_table_point,
-    check_table_sample, phi_extremes, theta_extremes, StressReport, U_EXTREMES,
+    check_albedo, check_point, check_sample, phi_extremes, theta_extremes, StressReport, U_EXTREMES,
 };
 use fiberlut_bake::FiberParams;
 use proptest::prelude::*;
@@ -119,7 +119,15 @@ fn assert_clean(r: &StressReport, what: &str) {
 fn model_point(kind: ModelKind, p: FiberParams, ti: f64, to: f64, phi: f64) {
     let m = build(kind, &p, ModelOptions::default()).expect("in-domain parameters build");
     let mut r = StressReport::default();
-    check_model_point(m.as_ref(), ti, to, phi, &mut r);
+    check_point(
+        &Model(m.as_ref()),
+        Angles {
+            theta_i: ti,
+            theta_o: to,
+            phi,
+        },
+        &mut r,
+    );
     assert_clean(&r, &format!("{} {p:?}", kind.name()));
 }
 
@@ -147,7 +155,7 @@ proptest! {
 fn model_albedo(kind: ModelKind, p: FiberParams, ti: f64) -> StressReport {
     let m = build(kind, &p, ModelOptions::default()).expect("in-domain parameters build");
     let mut r = StressReport::default();
-    check_model_albedo(m.as_ref(), ti, &mut r);
+    check_albedo(&Model(m.as_ref()), ti, &mut r);
     r
 }
 
@@ -324,7 +332,8 @@ proptest! {
     fn table_values(i in 0usize..24, ti in theta32(), to in theta32(), phi in phi32()) {
         with_table(i, |t, m| {
             let mut r = StressReport::default();
-            check_table_point(m, &Query::FULL, ti, to, phi, &mut r);
+            let a = Angles { theta_i: ti as f64, theta_o: to as f64, phi: phi as f64 };
+            check_point(&Table::full(m), a, &mut r);
             assert_clean(&r, &t.label);
         });
     }
@@ -332,7 +341,7 @@ proptest! {
     fn table_samples(i in 0usize..24, ti in theta32(), u in [unit(), unit(), unit()]) {
         with_table(i, |t, m| {
             let mut r = StressReport::default();
-            check_table_sample(m, &Query::FULL, ti, u, &mut r);
+            check_sample(&Table::full(m), ti as f64, u, &mut r);
             assert_clean(&r, &t.label);
         });
     }
@@ -344,7 +353,7 @@ proptest! {
     fn table_albedo_is_finite(i in 0usize..24, ti in theta32()) {
         with_table(i, |t, m| {
             let mut r = StressReport::default();
-            check_table_albedo(m, &Query::FULL, ti, &mut r);
+            check_albedo(&Table::full(m), ti as f64, &mut r);
             assert_eq!(r.failures(), r.albedo, "{}: {}", t.label, r.summary());
         });
     }

@@ -3,7 +3,6 @@
 use fiberlut::{Lut, Query, Rgb};
 use fiberlut_bake::mc::rng::PathRng;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
-use fiberlut_bake::render::bsdf::{AnalyticBsdf, FiberBsdf, TableBsdf};
 use fiberlut_bake::render::bvh::{Bvh, Skip};
 use fiberlut_bake::render::camera::Camera;
 use fiberlut_bake::render::integrator::{uniform_sphere, Estimator, Integrator, Lighting};
@@ -13,6 +12,7 @@ use fiberlut_bake::render::{
     bake_deon14_table, chiang16_roughness, composite, read_table, render_views, table_params,
     Image, RenderConfig, RenderError,
 };
+use fiberlut_bake::scatter::{Model, Scatter, Table};
 use fiberlut_bake::FiberParams;
 use glam::Vec3A;
 
@@ -180,7 +180,7 @@ fn bvh_matches_brute_force() {
 
 /// Mean and standard error of the radiance of one camera ray hitting an isolated fiber in a
 /// constant environment, over `n` calls of `env` uniform directions each.
-fn furnace_radiance(bsdf: &dyn FiberBsdf, tilt: f32, n: u64, env: u32) -> ([f64; 3], [f64; 3]) {
+fn furnace_radiance(bsdf: &dyn Scatter, tilt: f32, n: u64, env: u32) -> ([f64; 3], [f64; 3]) {
     // A 40-unit fiber through the origin, tilted by `tilt` toward the camera (+z): the
     // camera direction then has θ = tilt. Nothing else in the scene, so nothing occludes.
     let axis = Vec3A::new(0.0, -tilt.cos(), tilt.sin());
@@ -257,14 +257,14 @@ fn white_furnace_isolated_fiber() {
     let m = &lut.materials()[0];
     let a = m.albedo(&Query::FULL, tilt).total.0;
     assert!((a[0] - 1.0).abs() < 1e-3, "table albedo {a:?}");
-    let got = furnace_radiance(&TableBsdf { material: m }, tilt, 4000, 16);
+    let got = furnace_radiance(&Table::full(m), tilt, 4000, 16);
     check_furnace("deon14 table, sigma_a 0", got, a.map(|x| lenv * x as f64));
 
     let mc_bytes = read_table(&RenderConfig::default_mc_table()).unwrap();
     let mc_lut = Lut::from_bytes(mc_bytes.as_bytes()).unwrap();
     let mc = &mc_lut.materials()[0];
     let a = mc.albedo(&Query::FULL, tilt).total.0;
-    let got = furnace_radiance(&TableBsdf { material: mc }, tilt, 4000, 16);
+    let got = furnace_radiance(&Table::full(mc), tilt, 4000, 16);
     check_furnace("MC table", got, a.map(|x| lenv * x as f64));
 
     // The analytic deon14 with the MC table's absorption: its own albedo.
@@ -275,14 +275,7 @@ fn white_furnace_isolated_fiber() {
         .iter()
         .fold(Rgb::zero(), |s, x| s + *x)
         .0;
-    let got = furnace_radiance(
-        &AnalyticBsdf {
-            model: model.as_ref(),
-        },
-        tilt,
-        4000,
-        16,
-    );
+    let got = furnace_radiance(&Model(model.as_ref()), tilt, 4000, 16);
     check_furnace("deon14 analytic", got, a.map(|x| lenv * x));
 }
 

@@ -5,12 +5,13 @@ use std::collections::BTreeMap;
 
 use anyhow::bail;
 use clap::Args;
-use fiberlut::{Lobe, Rgb};
+
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::params::{options, parse_model, ParamArgs, ParamsJson};
-use crate::model::registry::build;
+use super::params::ParamArgs;
+use super::source::{with_source, Num, Selector, Subject, SubjectJson};
+use crate::scatter::Albedo;
 
 /// θi (degrees) of the table printed when no `--theta-i` is given.
 pub const DEFAULT_THETAS: [f64; 11] = [
@@ -42,14 +43,15 @@ pub struct AlbedoArgs {
 
 #[derive(Serialize)]
 struct AlbedoJson {
-    model: &'static str,
-    params: ParamsJson,
+    #[serde(flatten)]
+    subject: SubjectJson,
     theta_i: f64,
-    lobes: BTreeMap<&'static str, [f64; 3]>,
-    total: [f64; 3],
+    lobes: BTreeMap<&'static str, [Num; 3]>,
+    total: [Num; 3],
 }
 
-/// Run `fiberlut albedo`.
+/// Run `fiberlut albedo`: a model's albedo by quadrature, a table's exact albedo (what its
+/// sampler's weights equal).
 pub fn run(args: AlbedoArgs) -> anyhow::Result<()> {
     let thetas: Vec<f64> = match args.theta_i {
         Some(t) => vec![t],
@@ -60,114 +62,77 @@ pub fn run(args: AlbedoArgs) -> anyhow::Result<()> {
             bail!("invalid theta_i: {t} degrees (must lie in [-90, 90])");
         }
     }
-    if let Some(path) = &args.lut {
-        return run_lut(path, &args, &thetas);
-    }
-    let kind = parse_model(args.model.as_deref().unwrap_or("deon14"))?;
-    let params = args.params.resolve()?;
-    let model = build(kind, &params, options(args.h))?;
-    let rows: Vec<[Rgb<f64>; 4]> = thetas
-        .par_iter()
-        .map(|t| model.albedo(t.to_radians()))
-        .collect();
-    let docs: Vec<AlbedoJson> = thetas
-        .iter()
-        .zip(&rows)
-        .map(|(&t, a)| AlbedoJson {
-            model: kind.name(),
-            params: ParamsJson::new(kind, &params, args.h),
-            theta_i: t,
-            lobes: Lobe::ALL
-                .into_iter()
-                .map(|l| (l.name(), a[l.index()].0))
-                .collect(),
-            total: a.iter().fold(Rgb::zero(), |s, x| s + *x).0,
-        })
-        .collect();
-    if args.json {
-        return print_json(&docs, args.theta_i.is_some());
-    }
-    println!(
-        "directional albedo of {} (mean of RGB per lobe; total per channel)",
-        kind.name()
-    );
-    println!(
-        "{:>8}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}",
-        "theta_i", "r", "tt", "trt", "res", "total_r", "total_g", "total_b"
-    );
-    for d in &docs {
-        let m = |n: &str| Rgb(d.lobes[n]).mean();
-        println!(
-            "{:>8.1}{:>10.5}{:>10.5}{:>10.5}{:>10.5}{:>10.5}{:>10.5}{:>10.5}",
-            d.theta_i,
-            m("r"),
-            m("tt"),
-            m("trt"),
-            m("res"),
-            d.total[0],
-            d.total[1],
-            d.total[2]
-        );
-    }
-    Ok(())
-}
-
-#[derive(Serialize)]
-struct LutAlbedoJson {
-    model: String,
-    lut: String,
-    material: String,
-    theta_i: f64,
-    lobes: BTreeMap<&'static str, [f32; 3]>,
-    total: [f32; 3],
-}
-
-/// `fiberlut albedo --lut`: the table's exact albedo (what its sampler's weights equal).
-fn run_lut(path: &std::path::Path, args: &AlbedoArgs, thetas: &[f64]) -> anyhow::Result<()> {
-    let data = super::inspect::load(path)?;
-    let lut = fiberlut::Lut::from_bytes(data.as_bytes())?;
-    let (mat, params) = super::lut::select(&lut, &args.table)?;
-    let q = fiberlut::Query {
-        params: &params,
-        lod: fiberlut::Lod::FULL,
+    let sel = Selector {
+        model: args.model.as_deref().unwrap_or("deon14"),
+        lut: args.lut.as_deref(),
+        table: &args.table,
+        params: &args.params,
+        h: args.h,
     };
-    let docs: Vec<LutAlbedoJson> = thetas
-        .iter()
-        .map(|&t| {
-            let a = mat.albedo(&q, t.to_radians() as f32);
-            LutAlbedoJson {
-                model: mat.meta().model.clone(),
-                lut: path.display().to_string(),
-                material: mat.name().to_string(),
+    with_source(&sel, |subject| {
+        let s = subject.scatter();
+        let p = s.precision();
+        let rows: Vec<Albedo> = thetas
+            .par_iter()
+            .map(|t| s.albedo(t.to_radians()))
+            .collect();
+        let docs: Vec<AlbedoJson> = thetas
+            .iter()
+            .zip(&rows)
+            .map(|(&t, a)| AlbedoJson {
+                subject: subject.json(false),
                 theta_i: t,
-                lobes: Lobe::ALL
+                lobes: subject
+                    .lobes()
                     .into_iter()
-                    .filter(|l| mat.lobes().contains(*l))
-                    .map(|l| (l.name(), a.lobes[l.index()].0))
+                    .map(|l| (l.name(), Num::rgb(a.lobes[l.index()], p)))
                     .collect(),
-                total: a.total.0,
+                total: Num::rgb(a.total, p),
+            })
+            .collect();
+        if args.json {
+            return print_json(&docs, args.theta_i.is_some());
+        }
+        match subject {
+            Subject::Model { kind, .. } => {
+                println!(
+                    "directional albedo of {} (mean of RGB per lobe; total per channel)",
+                    kind.name()
+                );
+                println!(
+                    "{:>8}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}",
+                    "theta_i", "r", "tt", "trt", "res", "total_r", "total_g", "total_b"
+                );
             }
-        })
-        .collect();
-    if args.json {
-        return print_json(&docs, args.theta_i.is_some());
-    }
-    println!(
-        "directional albedo of table {} material {}",
-        path.display(),
-        mat.name()
-    );
-    println!(
-        "{:>8}{:>10}{:>10}{:>10}",
-        "theta_i", "total_r", "total_g", "total_b"
-    );
-    for d in &docs {
-        println!(
-            "{:>8.1}{:>10.5}{:>10.5}{:>10.5}",
-            d.theta_i, d.total[0], d.total[1], d.total[2]
-        );
-    }
-    Ok(())
+            Subject::Table { path, table, .. } => {
+                println!(
+                    "directional albedo of table {} material {}",
+                    path.display(),
+                    table.material.name()
+                );
+                println!(
+                    "{:>8}{:>10}{:>10}{:>10}",
+                    "theta_i", "total_r", "total_g", "total_b"
+                );
+            }
+        }
+        // Per-lobe channel means for a model; totals only for a table.
+        let per_lobe = matches!(subject, Subject::Model { .. });
+        for (d, a) in docs.iter().zip(&rows) {
+            let lobes: String = a
+                .lobes
+                .iter()
+                .filter(|_| per_lobe)
+                .map(|l| format!("{:>10.5}", l.mean()))
+                .collect();
+            let t = a.total.0;
+            println!(
+                "{:>8.1}{lobes}{:>10.5}{:>10.5}{:>10.5}",
+                d.theta_i, t[0], t[1], t[2]
+            );
+        }
+        Ok(())
+    })
 }
 
 /// One JSON document for a single θi, an array of them for the table.

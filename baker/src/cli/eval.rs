@@ -5,14 +5,14 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use clap::Args;
-use fiberlut::Lobe;
+use fiberlut::Angles;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::params::{options, parse_model, ParamArgs, ParamsJson};
+use super::params::ParamArgs;
 use super::points::{angles_from_degrees, read_points, write_batch};
-use crate::model::registry::{build, ModelKind};
-use crate::model::{FiberModel, Scattering};
+use super::source::{with_source, Num, Selector, Subject, SubjectJson};
+use crate::scatter::{Eval, Precision, Scatter};
 
 #[derive(Args, Debug)]
 pub struct EvalArgs {
@@ -56,133 +56,141 @@ pub struct EvalArgs {
 
 #[derive(Serialize)]
 struct LobeJson {
-    value: [f64; 3],
+    value: [Num; 3],
     #[serde(skip_serializing_if = "Option::is_none")]
-    cone: Option<f64>,
+    cone: Option<Num>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    variance: Option<f64>,
+    variance: Option<Num>,
 }
 
 #[derive(Serialize)]
 struct EvalJson {
-    model: &'static str,
-    params: ParamsJson,
+    #[serde(flatten)]
+    subject: SubjectJson,
     theta_i: f64,
     theta_o: f64,
     phi: f64,
     lobes: BTreeMap<&'static str, LobeJson>,
-    total: [f64; 3],
+    total: [Num; 3],
 }
 
 /// Run `fiberlut eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    if let Some(lut) = &args.lut {
-        return super::lut::eval(
-            lut,
-            &args.table,
-            args.theta_i,
-            args.theta_o,
-            args.phi,
-            args.points.as_deref(),
-            args.json,
-        );
-    }
-    let kind = parse_model(args.model.as_deref().unwrap_or_default())?;
-    let params = args.params.resolve()?;
-    let model = build(kind, &params, options(args.h))?;
-    if let Some(path) = &args.points {
-        return run_batch(model.as_ref(), path);
-    }
-    let (ti, to, phi) = (
-        args.theta_i.unwrap_or(0.0),
-        args.theta_o.unwrap_or(0.0),
-        args.phi.unwrap_or(0.0),
-    );
-    let a = angles_from_degrees(ti, to, phi)?;
-    let s = model.eval(&a);
-    if args.json {
-        let out = eval_json(kind, &params, args.h, (ti, to, phi), &s);
-        println!("{}", serde_json::to_string(&out)?);
-    } else {
-        println!(
-            "model {}  theta_i {ti}°  theta_o {to}°  phi {phi}°",
-            kind.name()
-        );
-        println!(
-            "{:<6}{:>14}{:>14}{:>14}{:>12}{:>14}",
-            "lobe", "S_r", "S_g", "S_b", "cone °", "variance"
-        );
-        for l in Lobe::ALL {
-            let v = s.lobe(l);
-            let cone = v
-                .cone
-                .map_or("-".into(), |c| format!("{:.4}", c.to_degrees()));
-            let var = v.variance.map_or("-".into(), |x| format!("{x:.6}"));
-            println!(
-                "{:<6}{:>14.6e}{:>14.6e}{:>14.6e}{:>12}{:>14}",
-                l.name(),
-                v.value.0[0],
-                v.value.0[1],
-                v.value.0[2],
-                cone,
-                var
-            );
+    let sel = Selector {
+        model: args.model.as_deref().unwrap_or_default(),
+        lut: args.lut.as_deref(),
+        table: &args.table,
+        params: &args.params,
+        h: args.h,
+    };
+    with_source(&sel, |subject| {
+        let s = subject.scatter();
+        if let Some(path) = &args.points {
+            return run_batch(s.as_ref(), path);
         }
-        let t = s.total();
-        println!(
-            "{:<6}{:>14.6e}{:>14.6e}{:>14.6e}",
-            "total", t.0[0], t.0[1], t.0[2]
+        let (ti, to, phi) = (
+            args.theta_i.unwrap_or(0.0),
+            args.theta_o.unwrap_or(0.0),
+            args.phi.unwrap_or(0.0),
         );
-    }
-    Ok(())
+        let a = angles_from_degrees(ti, to, phi)?;
+        let e = s.eval(&a);
+        let p = s.precision();
+        if args.json {
+            let shapes = shapes(subject, &a, &e);
+            let lobes = subject
+                .lobes()
+                .into_iter()
+                .map(|l| {
+                    let (cone, variance) = shapes[l.index()];
+                    let value = Num::rgb(e.lobes[l.index()].value, p);
+                    (
+                        l.name(),
+                        LobeJson {
+                            value,
+                            cone,
+                            variance,
+                        },
+                    )
+                })
+                .collect();
+            let out = EvalJson {
+                subject: subject.json(true),
+                theta_i: ti,
+                theta_o: to,
+                phi,
+                lobes,
+                total: Num::rgb(e.total, p),
+            };
+            println!("{}", serde_json::to_string(&out)?);
+            return Ok(());
+        }
+        // Cone and variance columns for the models, whose S carries them per point.
+        let cols = matches!(subject, Subject::Model { .. });
+        match subject {
+            Subject::Model { kind, .. } => print!("model {}", kind.name()),
+            Subject::Table { path, table, .. } => {
+                print!(
+                    "table {} material {}",
+                    path.display(),
+                    table.material.name()
+                )
+            }
+        }
+        println!("  theta_i {ti}°  theta_o {to}°  phi {phi}°");
+        print!("{:<6}{:>14}{:>14}{:>14}", "lobe", "S_r", "S_g", "S_b");
+        println!(
+            "{}",
+            if cols {
+                format!("{:>12}{:>14}", "cone °", "variance")
+            } else {
+                String::new()
+            }
+        );
+        let row = |name: &str, v: [f64; 3]| {
+            format!("{name:<6}{:>14.6e}{:>14.6e}{:>14.6e}", v[0], v[1], v[2])
+        };
+        for l in subject.lobes() {
+            let v = e.lobes[l.index()];
+            let mut line = row(l.name(), v.value.0);
+            if cols {
+                let cone = v
+                    .cone
+                    .map_or("-".into(), |c| format!("{:.4}", c.to_degrees()));
+                let var = v.variance.map_or("-".into(), |x| format!("{x:.6}"));
+                line += &format!("{cone:>12}{var:>14}");
+            }
+            println!("{line}");
+        }
+        println!("{}", row("total", e.total.0));
+        Ok(())
+    })
 }
 
-fn eval_json(
-    kind: ModelKind,
-    p: &crate::FiberParams,
-    h: Option<f64>,
-    deg: (f64, f64, f64),
-    s: &Scattering,
-) -> EvalJson {
-    let lobes = Lobe::ALL
-        .into_iter()
-        .map(|l| {
-            let v = s.lobe(l);
-            (
-                l.name(),
-                LobeJson {
-                    value: v.value.0,
-                    cone: v.cone.map(f64::to_degrees),
-                    variance: v.variance,
-                },
-            )
-        })
-        .collect();
-    EvalJson {
-        model: kind.name(),
-        params: ParamsJson::new(kind, p, h),
-        theta_i: deg.0,
-        theta_o: deg.1,
-        phi: deg.2,
-        lobes,
-        total: s.total().0,
+/// Each lobe's cone angle (degrees) and variance at `a`: a model's from its S, a lobe table's
+/// from its interpolated lobe parameters.
+fn shapes(subject: &Subject, a: &Angles<f64>, e: &Eval) -> [(Option<Num>, Option<Num>); 4] {
+    match subject {
+        Subject::Model { .. } => e.lobes.map(|l| {
+            let f = |x| Num(x, Precision::F64);
+            (l.cone.map(|c| f(c.to_degrees())), l.variance.map(f))
+        }),
+        Subject::Table { table, .. } => {
+            let shapes = (table.material).lobe_shapes(&table.query, a.theta_i as f32, a.phi as f32);
+            let f = |x: f32| Num(x as f64, Precision::F32);
+            shapes.map(|s| (s.map(|s| f(s.theta_cone.to_degrees())), s.map(|s| f(s.v))))
+        }
     }
 }
 
-fn run_batch(model: &dyn FiberModel, path: &std::path::Path) -> anyhow::Result<()> {
+fn run_batch(s: &dyn Scatter, path: &std::path::Path) -> anyhow::Result<()> {
     let (rows, angles) = read_points(path)?;
     let values: Vec<[[f64; 3]; 5]> = angles
         .par_iter()
         .map(|a| {
-            let s: Scattering = model.eval(a);
-            let t = s.total().0;
-            [
-                s.lobe(Lobe::R).value.0,
-                s.lobe(Lobe::Tt).value.0,
-                s.lobe(Lobe::Trt).value.0,
-                s.lobe(Lobe::Res).value.0,
-                t,
-            ]
+            let e = s.eval(a);
+            let v = e.values();
+            [v[0].0, v[1].0, v[2].0, v[3].0, e.total.0]
         })
         .collect();
     write_batch(&rows, &values)

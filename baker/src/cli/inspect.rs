@@ -60,6 +60,25 @@ pub fn load(path: &std::path::Path) -> anyhow::Result<AlignedBytes> {
     Ok(aligned)
 }
 
+/// A material's parameters as JSON, by name ([`param_json`]: alpha in degrees, an axis as
+/// its range).
+pub fn params_json(meta: &fiberlut::format::MaterialMeta) -> BTreeMap<String, serde_json::Value> {
+    let is_axis = |n: &str| {
+        meta.axes
+            .iter()
+            .any(|a| a.role == AxisRole::Param && a.name == n)
+    };
+    meta.params
+        .iter()
+        .map(|p| {
+            (
+                p.name.clone(),
+                param_json(&p.name, &p.values, is_axis(&p.name)),
+            )
+        })
+        .collect()
+}
+
 /// A parameter as printed: degrees for alpha, a scalar, an RGB triple, or [lo, hi] for an axis.
 pub fn param_json(name: &str, values: &[f64], is_axis: bool) -> serde_json::Value {
     let conv = |v: f64| if name == "alpha" { v.to_degrees() } else { v };
@@ -78,22 +97,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     let mut materials = Vec::new();
     for m in lut.materials() {
         let meta = m.meta();
-        let axis_names: Vec<&str> = meta
-            .axes
-            .iter()
-            .filter(|a| a.role == AxisRole::Param)
-            .map(|a| a.name.as_str())
-            .collect();
-        let params = meta
-            .params
-            .iter()
-            .map(|p| {
-                (
-                    p.name.clone(),
-                    param_json(&p.name, &p.values, axis_names.contains(&p.name.as_str())),
-                )
-            })
-            .collect();
+        let params = params_json(meta);
         let axes = meta
             .axes
             .iter()

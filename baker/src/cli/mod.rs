@@ -14,6 +14,7 @@ pub mod params;
 pub mod points;
 pub mod report;
 pub mod sample;
+pub mod source;
 pub mod stress;
 
 /// fiberlut: precomputed fiber scattering tables.

@@ -10,7 +10,7 @@ use fiberlut::Lut;
 use serde::Serialize;
 
 use super::inspect::load;
-use super::lut::{select, TableArgs};
+use super::lut::{material, select, TableArgs};
 use super::params::{options, parse_model, ParamArgs, ParamsJson};
 use crate::model::registry::build;
 use crate::stress::{stress_model, stress_table, StressOptions, StressReport};
@@ -89,7 +89,7 @@ pub fn run(args: StressArgs) -> anyhow::Result<()> {
             } else {
                 // Every corner of the parameter box and its centre, sharing the count.
                 let sets = axis_points(&axes);
-                let mat = pick(&lut, &args.table)?;
+                let mat = material(&lut, args.table.material.as_deref())?;
                 let per = StressOptions {
                     count: opts.count.div_ceil(sets.len() as u64),
                     ..opts
@@ -148,38 +148,13 @@ pub fn run(args: StressArgs) -> anyhow::Result<()> {
 
 /// The chosen material's parameter axes as (lo, hi).
 fn param_axes(lut: &Lut, t: &TableArgs) -> anyhow::Result<Vec<(f64, f64)>> {
-    let m = pick(lut, t)?;
+    let m = material(lut, t.material.as_deref())?;
     Ok(m.meta()
         .axes
         .iter()
         .filter(|a| a.role == AxisRole::Param)
         .map(|a| (a.lo, a.hi))
         .collect())
-}
-
-fn pick<'a>(lut: &'a Lut<'a>, t: &TableArgs) -> anyhow::Result<&'a fiberlut::Material<'a>> {
-    // The same material choice as eval and sample, without their parameter requirement.
-    let probe = TableArgs {
-        material: t.material.clone(),
-        param: Vec::new(),
-    };
-    match &probe.material {
-        Some(name) => lut.material(name).with_context(|| {
-            let names: Vec<&str> = lut.materials().iter().map(|m| m.name()).collect();
-            format!(
-                "no material '{name}' in the table (it holds: {})",
-                names.join(", ")
-            )
-        }),
-        None if lut.materials().len() > 1 => {
-            let names: Vec<&str> = lut.materials().iter().map(|m| m.name()).collect();
-            bail!(
-                "the table holds several materials ({}): choose one with --material",
-                names.join(", ")
-            )
-        }
-        None => Ok(&lut.materials()[0]),
-    }
 }
 
 /// Every corner of the axes' box, then its centre.

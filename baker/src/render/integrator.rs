@@ -18,13 +18,13 @@
 
 use glam::Vec3A;
 
-use super::bsdf::FiberBsdf;
 use super::bvh::{Bvh, Skip};
 use super::camera::Camera;
 use super::image::Image;
 use super::light::{PointLight, Sky};
 use super::scene::Scene;
 use crate::mc::rng::PathRng;
+use crate::scatter::Scatter;
 use rayon::prelude::*;
 
 const FOUR_PI: f32 = 4.0 * core::f32::consts::PI;
@@ -66,6 +66,15 @@ pub fn uniform_sphere(u1: f32, u2: f32) -> Vec3A {
     Vec3A::new(r * c, r * s, z)
 }
 
+/// S(ω_view → ω_light) of `bsdf` at a vertex with tangent `u` ([`Scatter::eval_world`]).
+#[inline]
+fn eval(bsdf: &dyn Scatter, u: Vec3A, w_view: Vec3A, w_light: Vec3A) -> Vec3A {
+    let s = bsdf
+        .eval_world(u.to_array(), w_view.to_array(), w_light.to_array())
+        .0;
+    Vec3A::new(s[0] as f32, s[1] as f32, s[2] as f32)
+}
+
 #[inline]
 fn uniform(rng: &mut PathRng) -> f32 {
     // 24 random bits: exactly representable, in [0, 1).
@@ -74,7 +83,7 @@ fn uniform(rng: &mut PathRng) -> f32 {
 
 impl Integrator<'_> {
     /// Radiance along the camera ray (eye, d).
-    pub fn radiance(&self, bsdf: &dyn FiberBsdf, d: Vec3A, rng: &mut PathRng) -> Vec3A {
+    pub fn radiance(&self, bsdf: &dyn Scatter, d: Vec3A, rng: &mut PathRng) -> Vec3A {
         let segs = &self.scene.segments;
         let Some(mut hit) = self
             .bvh
@@ -98,13 +107,13 @@ impl Integrator<'_> {
             // Point light.
             let (wl, dist, e) = self.lighting.point.incident(x);
             if !self.bvh.occluded(segs, x, wl, 0.0, dist, skip) {
-                l += beta * bsdf.eval(u, wv, wl) * e;
+                l += beta * eval(bsdf, u, wv, wl) * e;
             }
             // Environment.
             for _ in 0..self.estimator.env_samples {
                 let w = uniform_sphere(uniform(rng), uniform(rng));
                 if !self.bvh.occluded(segs, x, w, 0.0, f32::INFINITY, skip) {
-                    l += beta * bsdf.eval(u, wv, w) * self.lighting.sky.radiance(w) * env_w;
+                    l += beta * eval(bsdf, u, wv, w) * self.lighting.sky.radiance(w) * env_w;
                 }
             }
             if depth == self.estimator.bounces {
@@ -114,7 +123,7 @@ impl Integrator<'_> {
             let Some(next) = self.bvh.closest(segs, x, wb, 0.0, f32::INFINITY, skip) else {
                 break;
             };
-            beta *= bsdf.eval(u, wv, wb) * FOUR_PI;
+            beta *= eval(bsdf, u, wv, wb) * FOUR_PI;
             if beta.max_element() <= 0.0 {
                 break;
             }
@@ -128,7 +137,7 @@ impl Integrator<'_> {
     /// uniformly jittered positions. Sample k of pixel p draws its random numbers from the
     /// stream keyed by (seed, p, k) alone, and rows are computed in parallel and collected in
     /// order, so the image is bit-identical for any thread count.
-    pub fn render(&self, bsdf: &dyn FiberBsdf, width: u32, height: u32, exposure: f32) -> Image {
+    pub fn render(&self, bsdf: &dyn Scatter, width: u32, height: u32, exposure: f32) -> Image {
         let spp = self.estimator.samples_per_pixel.max(1);
         let rows: Vec<Vec<[f32; 3]>> = (0..height)
             .into_par_iter()

@@ -13,7 +13,6 @@
 //! The material is the MC table's own: its parameters are read from the file's metadata, so
 //! every panel uses exactly the parameters the MC table was baked from.
 
-pub mod bsdf;
 pub mod bvh;
 pub mod camera;
 pub mod image;
@@ -29,7 +28,6 @@ use fiberlut::format::Param;
 use fiberlut::{AlignedBytes, Lut, Rgb};
 use glam::Vec3A;
 
-use self::bsdf::{AnalyticBsdf, FiberBsdf, TableBsdf};
 use self::bvh::Bvh;
 use self::camera::Camera;
 pub use self::image::{composite, Image};
@@ -38,6 +36,7 @@ use self::light::{PointLight, Sky};
 use self::scene::{LockParams, Scene};
 use crate::model::registry::{build, ModelKind, ModelOptions};
 use crate::model::ModelError;
+use crate::scatter::{Model, Scatter, Table};
 
 /// Why a render failed.
 #[derive(Debug, thiserror::Error)]
@@ -325,16 +324,12 @@ pub fn render_views(cfg: &RenderConfig) -> Result<Vec<View>, RenderError> {
         .map_err(|e| RenderError::Bake(format!("the baked table does not load: {e}")))?;
     let d_mat = &d_lut.materials()[0];
 
-    let c_bsdf = AnalyticBsdf {
-        model: chiang.as_ref(),
-    };
-    let d_bsdf = AnalyticBsdf {
-        model: deon.as_ref(),
-    };
-    let dt_bsdf = TableBsdf { material: d_mat };
-    let mc_bsdf = TableBsdf { material: mc };
+    let c_bsdf = Model(chiang.as_ref());
+    let d_bsdf = Model(deon.as_ref());
+    let dt_bsdf = Table::full(d_mat);
+    let mc_bsdf = Table::full(mc);
     let mc_name = mc.name().to_string();
-    let panels: [(&'static str, String, &dyn FiberBsdf); 4] = [
+    let panels: [(&'static str, String, &dyn Scatter); 4] = [
         (
             "chiang16",
             format!(

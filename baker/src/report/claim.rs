@@ -13,11 +13,12 @@ use crate::FiberParams;
 use fiberlut::Lobe;
 use serde::Serialize;
 
-use super::compare::{fit_width, lobe_error, model_at, model_values, FittedWidth, SEPARABLE};
+use super::compare::{fit_width, lobe_error, model_at, FittedWidth, SEPARABLE};
 use super::histcmp::{bin_average, mc_values, McError};
 use crate::mc::{simulate, McConfig, McError as SimError};
 use crate::model::registry::ModelKind;
 use crate::model::ModelError;
+use crate::scatter::{lobe_means, Model};
 
 /// Where the claim is tested.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -105,11 +106,11 @@ fn row(mc: &crate::mc::McResult, beta: f64, t: f64) -> Result<ClaimRow, ClaimErr
     let r = Some(Lobe::R);
     let (s, var) = mc_values(mc, r);
     let d14 = model_at(ModelKind::Deon14, &base)?;
-    let deon14 = lobe_error(mc, &bin_average(mc, model_values(d14.as_ref())), r);
+    let deon14 = lobe_error(mc, &bin_average(mc, lobe_means(Model(d14.as_ref()))), r);
     let mut separable = Vec::new();
     for kind in SEPARABLE {
         let m = model_at(kind, &base)?;
-        let bins = bin_average(mc, model_values(m.as_ref()));
+        let bins = bin_average(mc, lobe_means(Model(m.as_ref())));
         separable.push(SeparableResult {
             model: kind.name(),
             beta_m: m.params().beta_m,

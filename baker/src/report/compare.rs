@@ -3,7 +3,7 @@
 
 use crate::FiberParams;
 use fiberlut::longitudinal::{fit_moments, mc as m_c};
-use fiberlut::{Angles, Lobe};
+use fiberlut::Lobe;
 
 use super::histcmp::{relative_l2, BinValues, McError, GL3};
 use crate::mc::McResult;
@@ -41,14 +41,6 @@ pub fn contender(
         build(kind, base, ModelOptions::default())
     } else {
         model_at(kind, base)
-    }
-}
-
-/// Mean-of-RGB S per lobe of a model, the closure [`super::histcmp::bin_average`] takes.
-pub fn model_values(m: &dyn FiberModel) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + '_ {
-    move |a| {
-        let s = m.eval(a);
-        core::array::from_fn(|p| s.lobes[p].value.mean())
     }
 }
 

@@ -2,11 +2,11 @@
 //! against φ, error tables against the source and the Monte Carlo, furnace and lost energy.
 
 use crate::FiberParams;
-use fiberlut::{Angles, Lobe, Material, Query};
+use fiberlut::{Lobe, Material, Query};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::compare::{contender, lobe_error, model_at, model_values};
+use super::compare::{contender, lobe_error, model_at};
 use super::histcmp::{
     bin_average, bin_moments, mc_values, select, z_scores, BinValues, McError, ZScores,
 };
@@ -17,6 +17,7 @@ use crate::mc::fit::fit_lobe;
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::registry::ModelKind;
 use crate::model::FiberModel;
+use crate::scatter::{lobe_means, Model, Table};
 
 /// Sampling settings of a material section.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -167,23 +168,6 @@ pub enum SectionError {
     },
 }
 
-/// Mean-of-RGB S per lobe of a table (the residual of dropped lobes counted as `res`), the
-/// closure [`bin_average`] takes.
-pub fn table_values<'a>(m: &'a Material<'a>) -> impl Fn(&Angles<f64>) -> [f64; 4] + Sync + 'a {
-    move |a| {
-        let e = m.eval(
-            &Query::FULL,
-            a.theta_i as f32,
-            a.theta_o as f32,
-            a.phi as f32,
-        );
-        let mut v: [f64; 4] = core::array::from_fn(|p| e.lobes[p].mean() as f64);
-        // The isotropic residual of dropped lobes belongs to `res`.
-        v[3] += e.isotropic.mean() as f64;
-        v
-    }
-}
-
 /// Build the section of `job`, whose table is `table` (loaded from the bake's output).
 pub fn section(
     job: &Job,
@@ -231,15 +215,15 @@ pub fn section(
     let mut widths = Vec::new();
     for &t in &cfg.theta_i_deg {
         let mc = run_mc(t, base, cfg.paths).map_err(mc_err)?;
-        let tv = bin_average(&mc, table_values(table));
-        let av = bin_average(&mc, model_values(analytic.as_ref()));
+        let tv = bin_average(&mc, lobe_means(Table::full(table)));
+        let av = bin_average(&mc, lobe_means(Model(analytic.as_ref())));
         let model_bins: Vec<(ModelKind, BinValues)> = models
             .iter()
             .map(|(k, m)| {
                 if *k == analytic_kind {
                     (*k, av.clone())
                 } else {
-                    (*k, bin_average(&mc, model_values(m.as_ref())))
+                    (*k, bin_average(&mc, lobe_means(Model(m.as_ref()))))
                 }
             })
             .collect();

@@ -19,6 +19,7 @@ use crate::bake::table::build_flut;
 use crate::bake::types::Res;
 use crate::mc::{simulate, McConfig, McResult};
 use crate::model::FiberModel;
+use crate::scatter::{lobe_means, Model, Table};
 use fiberlut::rng::SplitMix64;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -184,7 +185,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
             black_box(m.sample(&q, black_box(pts[i].theta_i as f32), us[i]));
         });
         let error_vs_source = pooled_error(&j, bytes.as_bytes(), cfg.held_out_points).relative_l2;
-        let f = super::material::table_values(m);
+        let f = lobe_means(Table::full(m));
         points.push(ParetoPoint {
             kind: repr.name(),
             label,
@@ -205,7 +206,7 @@ pub fn run(job: &Job, cfg: &ParetoConfig, progress: &dyn Fn()) -> Result<Pareto,
         let eval_ns = time_ns(cfg.timing_repeats, n, |i| {
             black_box(m.eval(black_box(&pts[i])));
         });
-        let f = super::compare::model_values(m.as_ref());
+        let f = lobe_means(Model(m.as_ref()));
         points.push(ParetoPoint {
             kind: "analytic",
             label: k.name().to_string(),

@@ -21,25 +21,23 @@
 // `!(x <= tol)` is deliberate throughout: it is true for NaN, which must count as a failure.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod checks;
 mod inputs;
-mod model;
 mod report;
-mod table;
 
+use checks::*;
+pub use checks::{check_albedo, check_point, check_sample};
 use inputs::*;
 pub use inputs::{phi_extremes, theta_extremes, U_EXTREMES};
-use model::*;
-pub use model::{check_model_albedo, check_model_point};
 use report::*;
 pub use report::{Case, StressReport};
-use table::*;
-pub use table::{check_table_albedo, check_table_point, check_table_sample};
 
 use fiberlut::rng::SplitMix64;
-use fiberlut::{Material, Query};
+use fiberlut::{Angles, Material, Query};
 use rayon::prelude::*;
 
 use crate::model::FiberModel;
+use crate::scatter::{self, Precision, Scatter};
 
 /// Relative tolerance of value/pdf reproduction and of table symmetry (f32 rounding of a
 /// few dozen operations).
@@ -129,67 +127,65 @@ fn run_chunks(count: u64, f: impl Fn(u64, u64) -> StressReport + Sync) -> Stress
 
 /// Stress one material of a table at the parameter values `params` (axis order).
 pub fn stress_table(mat: &Material, params: &[f32], opts: &StressOptions) -> StressReport {
-    let q = Query {
-        params,
-        lod: fiberlut::Lod::FULL,
+    let table = scatter::Table {
+        material: mat,
+        query: Query {
+            params,
+            lod: fiberlut::Lod::FULL,
+        },
     };
-    let th = f32_extremes(&theta_extremes());
-    let ph = f32_extremes(&phi_extremes());
-    // Exhaustive extremes: every (θi, θo, φ) triple, every u triple at every θi.
-    let mut r = StressReport::default();
-    let mut order = 0u64;
-    for &ti in &th {
-        check_table_albedo_at(mat, &q, ti, &mut r, order);
-        for &to in &th {
-            for &p in &ph {
-                check_table_point_at(mat, &q, ti, to, p, &mut r, order);
-                order += 1;
-            }
-        }
-        for &u0 in &U_EXTREMES {
-            for &u1 in &U_EXTREMES {
-                for &u2 in &U_EXTREMES {
-                    check_table_sample_at(mat, &q, ti, [u0, u1, u2], &mut r, order);
-                    order += 1;
-                }
-            }
-        }
-    }
-    let base = order;
-    let hp = HALF_PI as f32;
-    let random = run_chunks(opts.count, |a, b| {
-        let mut r = StressReport::default();
-        for k in a..b {
-            let mut d = Draw::new(opts.seed, k);
-            let ti = d.pick(&th, -HALF_PI, HALF_PI, |x| (x as f32).clamp(-hp, hp));
-            let to = d.pick(&th, -HALF_PI, HALF_PI, |x| (x as f32).clamp(-hp, hp));
-            let p = d.pick(&ph, -PI, PI, |x| x as f32);
-            let u = [0; 3].map(|_| d.pick(&U_EXTREMES, 0.0, 1.0, |x| x as f32));
-            check_table_point_at(mat, &q, ti, to, p, &mut r, base + k);
-            check_table_sample_at(mat, &q, ti, u, &mut r, base + k);
-            if k % ALBEDO_EVERY == 0 {
-                check_table_albedo_at(mat, &q, ti, &mut r, base + k);
-            }
-        }
-        r
-    });
-    r.merge(random);
-    r
+    stress(&table, opts, ALBEDO_EVERY)
 }
 
 /// Stress an analytic model (f64): values, lobe shapes, symmetry, albedo. Models have no
 /// sampler; their samples are checked through baked tables.
 pub fn stress_model(model: &dyn FiberModel, opts: &StressOptions) -> StressReport {
-    let th = theta_extremes();
-    let ph = phi_extremes();
+    stress(&scatter::Model(model), opts, MODEL_ALBEDO_EVERY)
+}
+
+/// Every exact-boundary (θi, θo, φ) triple and, with a sampler, every u triple at every θi;
+/// then `opts.count` random points (each also sampled where the source samples), checking
+/// the albedo at every `albedo_every`-th. Angles are rounded to the source's precision (f32
+/// boundary values include the one-ulp-inside ones, [`f32_extremes`]).
+fn stress(s: &dyn Scatter, opts: &StressOptions, albedo_every: u64) -> StressReport {
+    let (th, ph): (Vec<f64>, Vec<f64>) = match s.precision() {
+        Precision::F64 => (theta_extremes().to_vec(), phi_extremes().to_vec()),
+        Precision::F32 => {
+            let widen = |v: Vec<f32>| v.into_iter().map(f64::from).collect();
+            (
+                widen(f32_extremes(&theta_extremes())),
+                widen(f32_extremes(&phi_extremes())),
+            )
+        }
+    };
+    let theta = |x: f64| match s.precision() {
+        Precision::F64 => x,
+        Precision::F32 => (x as f32).clamp(-HALF_PI as f32, HALF_PI as f32) as f64,
+    };
+    let sampler = s.sampler();
+    let at = |theta_i, theta_o, phi| Angles {
+        theta_i,
+        theta_o,
+        phi,
+    };
     let mut r = StressReport::default();
     let mut order = 0u64;
     for &ti in &th {
-        check_model_albedo_at(model, ti, &mut r, order);
+        check_albedo_at(s, ti, &mut r, order);
         for &to in &th {
             for &p in &ph {
-                check_model_point_at(model, ti, to, p, &mut r, order);
+                check_point_at(s, at(ti, to, p), &mut r, order);
                 order += 1;
+            }
+        }
+        if let Some(sm) = sampler {
+            for &u0 in &U_EXTREMES {
+                for &u1 in &U_EXTREMES {
+                    for &u2 in &U_EXTREMES {
+                        check_sample_at(s, sm, ti, [u0, u1, u2], &mut r, order);
+                        order += 1;
+                    }
+                }
             }
         }
     }
@@ -198,12 +194,16 @@ pub fn stress_model(model: &dyn FiberModel, opts: &StressOptions) -> StressRepor
         let mut r = StressReport::default();
         for k in a..b {
             let mut d = Draw::new(opts.seed, k);
-            let ti = d.pick(&th, -HALF_PI, HALF_PI, |x| x);
-            let to = d.pick(&th, -HALF_PI, HALF_PI, |x| x);
-            let p = d.pick(&ph, -PI, PI, |x| x);
-            check_model_point_at(model, ti, to, p, &mut r, base + k);
-            if k % MODEL_ALBEDO_EVERY == 0 {
-                check_model_albedo_at(model, ti, &mut r, base + k);
+            let ti = d.pick(&th, -HALF_PI, HALF_PI, theta);
+            let to = d.pick(&th, -HALF_PI, HALF_PI, theta);
+            let p = d.pick(&ph, -PI, PI, |x| s.precision().round(x));
+            check_point_at(s, at(ti, to, p), &mut r, base + k);
+            if let Some(sm) = sampler {
+                let u = [0; 3].map(|_| d.pick(&U_EXTREMES, 0.0, 1.0, |x| x as f32));
+                check_sample_at(s, sm, ti, u, &mut r, base + k);
+            }
+            if k % albedo_every == 0 {
+                check_albedo_at(s, ti, &mut r, base + k);
             }
         }
         r

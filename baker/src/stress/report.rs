@@ -4,7 +4,6 @@
 
 use std::collections::BTreeMap;
 
-use fiberlut::Rgb;
 use serde::Serialize;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -214,10 +213,6 @@ pub(super) fn check_rgb(r: &mut StressReport, at: &At, what: &str, c: [f64; 3]) 
         ok &= check_number(r, at, &format!("{what}[{k}]"), x, true);
     }
     ok
-}
-
-pub(super) fn rgb64(c: Rgb) -> [f64; 3] {
-    c.0.map(f64::from)
 }
 
 /// |a − b| / max(|a|, |b|), 0 when both are 0.
