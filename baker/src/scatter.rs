@@ -8,13 +8,12 @@
 //! draws ωo with density pdf(ωo) per steradian; its weight is S/pdf, whose channel mean is the
 //! mean of ρ(θi) for the exact table samplers.
 //!
-//! Two implementations: [`Model`] (an analytic [`FiberModel`], f64, no sampler) and [`Table`]
-//! (a runtime [`Material`] at one [`Query`], f32 widened to f64 exactly). [`Precision`] says
-//! which arithmetic a source's numbers live in, so a consumer that recombines them (a channel
-//! mean, a printed value) does so as the source itself would.
+//! [`Model`] is an analytic [`FiberModel`] (f64, no sampler), [`Table`] a runtime [`Material`]
+//! at one [`Query`] (f32, widened exactly); [`Precision`] lets a consumer recombine a
+//! source's numbers (a channel mean, a printed value) as the source itself would.
 
 use fiberlut::conventions::angles_from_world;
-use fiberlut::{Angles, Lobe, Material, Query, Rgb};
+use fiberlut::{Angles, Material, Query, Rgb};
 
 use crate::model::{FiberModel, LobeParams, LobeValue, Scattering};
 
@@ -58,7 +57,7 @@ impl Precision {
     }
 }
 
-/// S at one configuration, per lobe (indexed by [`Lobe::index`]).
+/// S at one configuration, per lobe (indexed by [`fiberlut::Lobe::index`]).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Eval {
     /// S_p with the lobe's cone angle and variance where the source reports them.
@@ -68,13 +67,6 @@ pub struct Eval {
     pub isotropic: Option<Rgb<f64>>,
     /// Σ_p S_p (plus the residual), as the source sums it.
     pub total: Rgb<f64>,
-}
-
-impl Eval {
-    /// The lobes' S, indexed by [`Lobe::index`].
-    pub fn values(&self) -> [Rgb<f64>; 4] {
-        self.lobes.map(|l| l.value)
-    }
 }
 
 impl From<Scattering> for Eval {
@@ -87,7 +79,7 @@ impl From<Scattering> for Eval {
     }
 }
 
-/// Directional albedo ρ_p(θi) per lobe (indexed by [`Lobe::index`]), dimensionless.
+/// Directional albedo ρ_p(θi) per lobe (indexed by [`fiberlut::Lobe::index`]), dimensionless.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Albedo {
     pub lobes: [Rgb<f64>; 4],
@@ -104,8 +96,6 @@ pub struct Sample {
     pub theta_o: f64,
     /// Relative azimuth in (−π, π], radians.
     pub phi: f64,
-    /// The lobe that produced it; `None` for the isotropic residual.
-    pub lobe: Option<Lobe>,
     /// Density per steradian.
     pub pdf: f64,
     /// S at the sample, 1/sr.
@@ -206,10 +196,6 @@ fn widen(c: Rgb) -> Rgb<f64> {
     Rgb(c.0.map(f64::from))
 }
 
-fn widen_eval(e: fiberlut::Eval) -> (Option<Rgb<f64>>, Rgb<f64>) {
-    (Some(widen(e.isotropic)), widen(e.total))
-}
-
 impl Scatter for Table<'_> {
     fn precision(&self) -> Precision {
         Precision::F32
@@ -217,19 +203,20 @@ impl Scatter for Table<'_> {
     fn eval(&self, a: &Angles<f64>) -> Eval {
         let (ti, to, phi) = (a.theta_i as f32, a.theta_o as f32, a.phi as f32);
         let e = self.material.eval(&self.query, ti, to, phi);
-        let (isotropic, total) = widen_eval(e);
+        let value = |v| LobeValue {
+            value: widen(v),
+            ..LobeValue::default()
+        };
+        let (isotropic, total) = (Some(widen(e.isotropic)), widen(e.total));
         Eval {
-            lobes: e.lobes.map(|v| LobeValue {
-                value: widen(v),
-                ..LobeValue::default()
-            }),
+            lobes: e.lobes.map(value),
             isotropic,
             total,
         }
     }
     fn albedo(&self, theta_i: f64) -> Albedo {
         let e = self.material.albedo(&self.query, theta_i as f32);
-        let (isotropic, total) = widen_eval(e);
+        let (isotropic, total) = (Some(widen(e.isotropic)), widen(e.total));
         Albedo {
             lobes: e.lobes.map(widen),
             isotropic,
@@ -256,7 +243,6 @@ impl Sampler for Table<'_> {
         Some(Sample {
             theta_o: s.theta_o as f64,
             phi: s.phi as f64,
-            lobe: s.lobe,
             pdf: s.pdf as f64,
             value: widen(s.value),
             weight: widen(s.weight),

@@ -93,31 +93,27 @@ pub fn run(args: AlbedoArgs) -> anyhow::Result<()> {
         if args.json {
             return print_json(&docs, args.theta_i.is_some());
         }
-        match subject {
-            Subject::Model { kind, .. } => {
-                println!(
-                    "directional albedo of {} (mean of RGB per lobe; total per channel)",
-                    kind.name()
-                );
-                println!(
-                    "{:>8}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}",
-                    "theta_i", "r", "tt", "trt", "res", "total_r", "total_g", "total_b"
-                );
-            }
-            Subject::Table { path, table, .. } => {
-                println!(
-                    "directional albedo of table {} material {}",
-                    path.display(),
-                    table.material.name()
-                );
-                println!(
-                    "{:>8}{:>10}{:>10}{:>10}",
-                    "theta_i", "total_r", "total_g", "total_b"
-                );
-            }
-        }
         // Per-lobe channel means for a model; totals only for a table.
         let per_lobe = matches!(subject, Subject::Model { .. });
+        let (of, lobe_cols) = match subject {
+            Subject::Model { kind, .. } => (
+                format!("{} (mean of RGB per lobe; total per channel)", kind.name()),
+                format!("{:>10}{:>10}{:>10}{:>10}", "r", "tt", "trt", "res"),
+            ),
+            Subject::Table { path, table, .. } => (
+                format!(
+                    "table {} material {}",
+                    path.display(),
+                    table.material.name()
+                ),
+                String::new(),
+            ),
+        };
+        println!("directional albedo of {of}");
+        println!(
+            "{:>8}{lobe_cols}{:>10}{:>10}{:>10}",
+            "theta_i", "total_r", "total_g", "total_b"
+        );
         for (d, a) in docs.iter().zip(&rows) {
             let lobes: String = a
                 .lobes

@@ -138,15 +138,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             }
         }
         println!("  theta_i {ti}°  theta_o {to}°  phi {phi}°");
-        print!("{:<6}{:>14}{:>14}{:>14}", "lobe", "S_r", "S_g", "S_b");
-        println!(
-            "{}",
-            if cols {
-                format!("{:>12}{:>14}", "cone °", "variance")
-            } else {
-                String::new()
-            }
-        );
+        let head = format!("{:<6}{:>14}{:>14}{:>14}", "lobe", "S_r", "S_g", "S_b");
+        let shape_head = format!("{:>12}{:>14}", "cone °", "variance");
+        println!("{head}{}", if cols { shape_head.as_str() } else { "" });
         let row = |name: &str, v: [f64; 3]| {
             format!("{name:<6}{:>14.6e}{:>14.6e}{:>14.6e}", v[0], v[1], v[2])
         };
@@ -189,8 +183,8 @@ fn run_batch(s: &dyn Scatter, path: &std::path::Path) -> anyhow::Result<()> {
         .par_iter()
         .map(|a| {
             let e = s.eval(a);
-            let v = e.values();
-            [v[0].0, v[1].0, v[2].0, v[3].0, e.total.0]
+            let v = |l: usize| e.lobes[l].value.0;
+            [v(0), v(1), v(2), v(3), e.total.0]
         })
         .collect();
     write_batch(&rows, &values)

@@ -3,7 +3,7 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
-use fiberlut::format::AxisRole;
+use fiberlut::format::{Axis, AxisRole};
 use fiberlut::{Lut, Material};
 
 /// Which material of a table, and where in its parameter space.
@@ -31,6 +31,11 @@ fn parse_param(s: &str) -> Result<(String, f64), String> {
     Ok((k.trim().to_string(), v))
 }
 
+/// The parameter axes of `mat`, in axis order.
+pub fn param_axes<'a>(mat: &'a Material) -> impl Iterator<Item = &'a Axis> {
+    mat.meta().axes.iter().filter(|a| a.role == AxisRole::Param)
+}
+
 /// The material called `name`, or the table's only one.
 pub fn material<'a>(lut: &'a Lut<'a>, name: Option<&str>) -> anyhow::Result<&'a Material<'a>> {
     let names = || -> Vec<&str> { lut.materials().iter().map(|m| m.name()).collect() };
@@ -53,12 +58,7 @@ pub fn select<'a>(
     args: &TableArgs,
 ) -> anyhow::Result<(&'a Material<'a>, Vec<f32>)> {
     let mat = material(lut, args.material.as_deref())?;
-    let axes: Vec<&fiberlut::format::Axis> = mat
-        .meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .collect();
+    let axes: Vec<&Axis> = param_axes(mat).collect();
     for (k, _) in &args.param {
         if !axes.iter().any(|a| &a.name == k) {
             let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();

@@ -4,12 +4,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
+use super::lut::TableArgs;
+use super::source::with_table;
 use anyhow::bail;
 use clap::Args;
-use fiberlut::{Lod, Lut, Query};
-
-use super::inspect::load;
-use super::lut::{select, TableArgs};
 
 #[derive(Args, Debug)]
 pub struct SampleArgs {
@@ -49,48 +47,41 @@ pub fn run(args: SampleArgs) -> anyhow::Result<()> {
             args.count
         );
     }
-    let data = load(&args.lut)?;
-    let lut = Lut::from_bytes(data.as_bytes())?;
-    let (mat, params) = select(&lut, &args.table)?;
-    let q = Query {
-        params: &params,
-        lod: Lod::FULL,
-    };
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    writeln!(
-        out,
-        "theta_o,phi,lobe,pdf,s_r,s_g,s_b,weight_r,weight_g,weight_b"
-    )?;
-    let mut st = fiberlut::rng::SplitMix64::new(args.seed);
-    let ti = args.theta_i.to_radians() as f32;
-    for _ in 0..args.count {
-        let u = [0, 1, 2].map(|_| st.next_f64() as f32);
-        match mat.sample(&q, ti, u) {
-            Some(s) => {
-                let lobe = s.lobe.map_or("isotropic", |l| l.name());
-                writeln!(
-                    out,
-                    "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-                    s.theta_o.to_degrees(),
-                    s.phi.to_degrees(),
-                    lobe,
-                    s.pdf,
-                    s.value.0[0],
-                    s.value.0[1],
-                    s.value.0[2],
-                    s.weight.0[0],
-                    s.weight.0[1],
-                    s.weight.0[2]
-                )?;
-            }
-            // The table scatters no energy at this θi (every lobe is black): no sample exists.
-            None => bail!(
-                "the table has zero albedo at theta_i = {}: nothing to sample",
-                args.theta_i
-            ),
+    with_table(&args.lut, &args.table, |t| {
+        let stdout = std::io::stdout();
+        let mut out = std::io::BufWriter::new(stdout.lock());
+        writeln!(
+            out,
+            "theta_o,phi,lobe,pdf,s_r,s_g,s_b,weight_r,weight_g,weight_b"
+        )?;
+        let mut st = fiberlut::rng::SplitMix64::new(args.seed);
+        let ti = args.theta_i.to_radians() as f32;
+        for _ in 0..args.count {
+            let u = [0, 1, 2].map(|_| st.next_f64() as f32);
+            // No sample where the table scatters no energy at θi (every lobe is black).
+            let Some(s) = t.material.sample(&t.query, ti, u) else {
+                bail!(
+                    "the table has zero albedo at theta_i = {}: nothing to sample",
+                    args.theta_i
+                );
+            };
+            let (v, w) = (s.value.0, s.weight.0);
+            writeln!(
+                out,
+                "{},{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                s.theta_o.to_degrees(),
+                s.phi.to_degrees(),
+                s.lobe.map_or("isotropic", |l| l.name()),
+                s.pdf,
+                v[0],
+                v[1],
+                v[2],
+                w[0],
+                w[1],
+                w[2]
+            )?;
         }
-    }
-    out.flush()?;
-    Ok(())
+        out.flush()?;
+        Ok(())
+    })
 }

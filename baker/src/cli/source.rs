@@ -1,4 +1,5 @@
-//! The `--model NAME` / `--lut FILE` selector of `eval` and `albedo`, resolved once into a
+//! The `--model NAME` / `--lut FILE` selector of `eval` and `albedo` (`sample` takes `--lut`
+//! alone), resolved once into a
 //! [`Scatter`]: an analytic model (f64) or one material of a baked table at its `--param`
 //! values, evaluated by the runtime exactly as a renderer would (f32).
 
@@ -57,21 +58,30 @@ pub fn with_source<R>(
             model,
         });
     };
+    with_table(path, sel.table, |table| {
+        f(&Subject::Table {
+            path,
+            table,
+            args: sel.table,
+        })
+    })
+}
+
+/// Load the table at `path`, select its material and `--param` values ([`select`]) at full
+/// LOD, and call `f` with it.
+pub fn with_table<R>(
+    path: &Path,
+    args: &TableArgs,
+    f: impl FnOnce(Table) -> anyhow::Result<R>,
+) -> anyhow::Result<R> {
     let data = load(path)?;
     let lut = Lut::from_bytes(data.as_bytes())?;
-    let (material, params) = select(&lut, sel.table)?;
-    let table = Table {
-        material,
-        query: Query {
-            params: &params,
-            lod: Lod::FULL,
-        },
+    let (material, params) = select(&lut, args)?;
+    let query = Query {
+        params: &params,
+        lod: Lod::FULL,
     };
-    f(&Subject::Table {
-        path,
-        table,
-        args: sel.table,
-    })
+    f(Table { material, query })
 }
 
 impl Subject<'_> {

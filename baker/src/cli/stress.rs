@@ -5,12 +5,11 @@
 
 use anyhow::{bail, Context};
 use clap::Args;
-use fiberlut::format::AxisRole;
 use fiberlut::Lut;
 use serde::Serialize;
 
 use super::inspect::load;
-use super::lut::{material, select, TableArgs};
+use super::lut::{material, param_axes, select, TableArgs};
 use super::params::{options, parse_model, ParamArgs, ParamsJson};
 use crate::model::registry::build;
 use crate::stress::{stress_model, stress_table, StressOptions, StressReport};
@@ -72,11 +71,13 @@ pub fn run(args: StressArgs) -> anyhow::Result<()> {
         count: args.count,
         seed: args.seed,
     };
-    let out = match &args.lut {
+    let (subject, params, report, axis_values) = match &args.lut {
         Some(path) => {
             let data = load(path)?;
             let lut = Lut::from_bytes(data.as_bytes())?;
-            let axes = param_axes(&lut, &args.table)?;
+            let axes: Vec<(f64, f64)> = param_axes(material(&lut, args.table.material.as_deref())?)
+                .map(|a| (a.lo, a.hi))
+                .collect();
             let mut report = StressReport::default();
             let mut axis_values = Vec::new();
             if axes.is_empty() || !args.table.param.is_empty() {
@@ -106,34 +107,26 @@ pub fn run(args: StressArgs) -> anyhow::Result<()> {
                 }
                 axis_values = sets;
             }
-            StressJson {
-                subject: path.display().to_string(),
-                params: None,
-                axis_values,
-                count: opts.count,
-                seed: opts.seed,
-                passed: report.failures() == 0,
-                failures: report.failures(),
-                report,
-            }
+            (path.display().to_string(), None, report, axis_values)
         }
         None => {
-            let name = args.model.as_deref().context("give --model or --lut")?;
-            let kind = parse_model(name)?;
+            let kind = parse_model(args.model.as_deref().context("give --model or --lut")?)?;
             let p = args.params.resolve()?;
             let model = build(kind, &p, options(args.h))?;
             let report = stress_model(model.as_ref(), &opts);
-            StressJson {
-                subject: kind.name().to_string(),
-                params: Some(ParamsJson::new(kind, &p, args.h)),
-                axis_values: Vec::new(),
-                count: opts.count,
-                seed: opts.seed,
-                passed: report.failures() == 0,
-                failures: report.failures(),
-                report,
-            }
+            let params = Some(ParamsJson::new(kind, &p, args.h));
+            (kind.name().to_string(), params, report, Vec::new())
         }
+    };
+    let out = StressJson {
+        subject,
+        params,
+        axis_values,
+        count: opts.count,
+        seed: opts.seed,
+        passed: report.failures() == 0,
+        failures: report.failures(),
+        report,
     };
     if args.json {
         println!("{}", serde_json::to_string(&out)?);
@@ -144,17 +137,6 @@ pub fn run(args: StressArgs) -> anyhow::Result<()> {
         bail!("stress found {} failures in {}", out.failures, out.subject);
     }
     Ok(())
-}
-
-/// The chosen material's parameter axes as (lo, hi).
-fn param_axes(lut: &Lut, t: &TableArgs) -> anyhow::Result<Vec<(f64, f64)>> {
-    let m = material(lut, t.material.as_deref())?;
-    Ok(m.meta()
-        .axes
-        .iter()
-        .filter(|a| a.role == AxisRole::Param)
-        .map(|a| (a.lo, a.hi))
-        .collect())
 }
 
 /// Every corner of the axes' box, then its centre.

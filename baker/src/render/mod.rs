@@ -324,10 +324,6 @@ pub fn render_views(cfg: &RenderConfig) -> Result<Vec<View>, RenderError> {
         .map_err(|e| RenderError::Bake(format!("the baked table does not load: {e}")))?;
     let d_mat = &d_lut.materials()[0];
 
-    let c_bsdf = Model(chiang.as_ref());
-    let d_bsdf = Model(deon.as_ref());
-    let dt_bsdf = Table::full(d_mat);
-    let mc_bsdf = Table::full(mc);
     let mc_name = mc.name().to_string();
     let panels: [(&'static str, String, &dyn Scatter); 4] = [
         (
@@ -336,18 +332,22 @@ pub fn render_views(cfg: &RenderConfig) -> Result<Vec<View>, RenderError> {
                 "chiang16 far field (separable), beta_m {:.3}, beta_n {:.3} from beta {}",
                 params.beta_m, params.beta_n, params.beta
             ),
-            &c_bsdf,
+            &Model(chiang.as_ref()),
         ),
-        ("deon14", "deon14 analytic".to_string(), &d_bsdf),
+        (
+            "deon14",
+            "deon14 analytic".to_string(),
+            &Model(deon.as_ref()),
+        ),
         (
             "deon14_table",
             format!("deon14 lobe table, {ni}x{nphi} (theta_i x phi), baked in-process"),
-            &dt_bsdf,
+            &Table::full(d_mat),
         ),
         (
             "mc_table",
             format!("MC-fitted lobe table '{mc_name}' (file)"),
-            &mc_bsdf,
+            &Table::full(mc),
         ),
     ];
 

@@ -1,21 +1,11 @@
 //! The stress checks of one point, one sample and one albedo, written once against
 //! [`Scatter`]: f64 models and f32 tables alike, each in its own [`Precision`].
-// `!(x <= tol)` is deliberate throughout: it is true for NaN, which must count as a failure.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use fiberlut::Angles;
 
 use crate::scatter::{Precision, Sampler, Scatter};
 
 use super::*;
-
-/// The relative tolerance of φ symmetry for a source of precision `p`.
-fn symmetry_tolerance(p: Precision) -> f64 {
-    match p {
-        Precision::F64 => SYMMETRY_TOLERANCE,
-        Precision::F32 => SAMPLE_TOLERANCE,
-    }
-}
 
 /// Check `s` at one (θi, θo, φ), radians: finite non-negative lobe values (and the
 /// isotropic residual and total where the source reports them), finite cones and
@@ -28,11 +18,9 @@ pub fn check_point(s: &dyn Scatter, a: Angles<f64>, r: &mut StressReport) {
 pub(super) fn check_point_at(s: &dyn Scatter, a: Angles<f64>, r: &mut StressReport, order: u64) {
     let p = s.precision();
     let at = At {
-        order,
-        theta_i: a.theta_i,
         theta_o: Some(a.theta_o),
         phi: Some(a.phi),
-        u: None,
+        ..At::new(order, a.theta_i)
     };
     let e = s.eval(&a);
     let pdf = s.sampler().map(|sm| sm.pdf(&a));
@@ -80,7 +68,11 @@ pub(super) fn check_point_at(s: &dyn Scatter, a: Angles<f64>, r: &mut StressRepo
     let m = s.eval(&Angles { phi: -a.phi, ..a });
     let err = rel_rgb(e.total.0, m.total.0);
     r.max_symmetry_error = r.max_symmetry_error.max(err);
-    if !(err <= symmetry_tolerance(p)) {
+    let tolerance = match p {
+        Precision::F64 => SYMMETRY_TOLERANCE,
+        Precision::F32 => SAMPLE_TOLERANCE,
+    };
+    if !(err <= tolerance) {
         r.fail(
             order,
             at.case(
@@ -116,11 +108,8 @@ pub(super) fn check_sample_at(
 ) {
     let p = s.precision();
     let mut at = At {
-        order,
-        theta_i,
-        theta_o: None,
-        phi: None,
         u: Some(u),
+        ..At::new(order, theta_i)
     };
     r.samples += 1;
     let albedo = s.albedo(theta_i).total;
@@ -199,13 +188,7 @@ pub fn check_albedo(s: &dyn Scatter, theta_i: f64, r: &mut StressReport) {
 }
 
 pub(super) fn check_albedo_at(s: &dyn Scatter, theta_i: f64, r: &mut StressReport, order: u64) {
-    let at = At {
-        order,
-        theta_i,
-        theta_o: None,
-        phi: None,
-        u: None,
-    };
+    let at = At::new(order, theta_i);
     let a = s.albedo(theta_i);
     r.albedos += 1;
     let mut ok = true;

@@ -234,13 +234,7 @@ mod tests {
     #[test]
     fn a_bad_value_is_counted_and_named() {
         let mut r = StressReport::default();
-        let at = At {
-            order: 0,
-            theta_i: 0.5,
-            theta_o: None,
-            phi: None,
-            u: None,
-        };
+        let at = At::new(0, 0.5);
         assert!(!check_number(&mut r, &at, "x", f64::NAN, true));
         assert!(!check_number(&mut r, &at, "y", -1.0, true));
         assert!(!check_number(&mut r, &at, "z", f64::INFINITY, false));
@@ -257,13 +251,7 @@ mod tests {
             for k in a..b {
                 let mut d = Draw::new(7, k);
                 let x = d.uniform();
-                let at = At {
-                    order: k,
-                    theta_i: x,
-                    theta_o: None,
-                    phi: None,
-                    u: None,
-                };
+                let at = At::new(k, x);
                 check_number(&mut r, &at, "x", if x < 0.01 { -x } else { x }, true);
             }
             r
@@ -272,13 +260,7 @@ mod tests {
         for k in 0..3000 {
             let mut d = Draw::new(7, k);
             let x = d.uniform();
-            let at = At {
-                order: k,
-                theta_i: x,
-                theta_o: None,
-                phi: None,
-                u: None,
-            };
+            let at = At::new(k, x);
             check_number(&mut b, &at, "x", if x < 0.01 { -x } else { x }, true);
         }
         assert!(a.negative > 0);

@@ -164,6 +164,16 @@ pub(super) struct At {
 }
 
 impl At {
+    /// At θi alone (radians), for the `order`-th check.
+    pub(super) fn new(order: u64, theta_i: f64) -> At {
+        At {
+            order,
+            theta_i,
+            theta_o: None,
+            phi: None,
+            u: None,
+        }
+    }
     pub(super) fn case(&self, kind: &'static str, error: f64, detail: String) -> Case {
         Case {
             kind,
