@@ -10,10 +10,10 @@
 
 use std::sync::OnceLock;
 
-use fiberlut::{AlignedBytes, Angles, Lut, Representation, Rgb};
+use fiberlut::{AlignedBytes, Angles, Lut, Query, Representation, Rgb};
 use fiberlut_bake::bake::inline::model_table;
 use fiberlut_bake::model::registry::{build, ModelKind, ModelOptions};
-use fiberlut_bake::scatter::{Model, Table};
+use fiberlut_bake::scatter::{Model, Scatter, Table};
 use fiberlut_bake::stress::{
     check_albedo, check_point, check_sample, phi_extremes, theta_extremes, StressReport, U_EXTREMES,
 };
@@ -355,6 +355,37 @@ proptest! {
             let mut r = StressReport::default();
             check_albedo(&Table::full(m), ti as f64, &mut r);
             assert_eq!(r.failures(), r.albedo, "{}: {}", t.label, r.summary());
+        });
+    }
+}
+
+proptest! {
+    #![proptest_config(config(200))]
+    /// A table through the `Scatter` interface is the runtime's eval, pdf, sample and albedo,
+    /// widened exactly to f64.
+    #[test]
+    fn table_scatter_is_the_runtime_widened(
+        i in 0usize..24, ti in theta32(), to in theta32(), phi in phi32(),
+        u in [unit(), unit(), unit()],
+    ) {
+        with_table(i, |t, m| {
+            let (s, q) = (Table::full(m), Query::FULL);
+            let a = Angles { theta_i: ti as f64, theta_o: to as f64, phi: phi as f64 };
+            let wide = |c: Rgb| c.0.map(f64::from);
+            let (e, w) = (m.eval(&q, ti, to, phi), s.eval(&a));
+            assert_eq!(w.total.0, wide(e.total), "{}", t.label);
+            assert_eq!(w.isotropic.map(|c| c.0), Some(wide(e.isotropic)));
+            for l in 0..4 {
+                assert_eq!(w.lobes[l].value.0, wide(e.lobes[l]), "{} lobe {l}", t.label);
+            }
+            let sm = s.sampler().expect("a table samples");
+            assert_eq!(sm.pdf(&a), m.pdf(&q, ti, to, phi) as f64);
+            let got = sm.sample(ti as f64, u).map(|x| (x.theta_o, x.phi, x.pdf, x.weight.0));
+            let want = m.sample(&q, ti, u).map(|x| {
+                (x.theta_o as f64, x.phi as f64, x.pdf as f64, wide(x.weight))
+            });
+            assert_eq!(got, want, "{}", t.label);
+            assert_eq!(s.albedo(ti as f64).total.0, wide(m.albedo(&q, ti).total));
         });
     }
 }
