@@ -4,7 +4,6 @@
 
 use std::collections::BTreeMap;
 
-use fiberlut::Rgb;
 use serde::Serialize;
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -165,6 +164,16 @@ pub(super) struct At {
 }
 
 impl At {
+    /// At θi alone (radians), for the `order`-th check.
+    pub(super) fn new(order: u64, theta_i: f64) -> At {
+        At {
+            order,
+            theta_i,
+            theta_o: None,
+            phi: None,
+            u: None,
+        }
+    }
     pub(super) fn case(&self, kind: &'static str, error: f64, detail: String) -> Case {
         Case {
             kind,
@@ -214,10 +223,6 @@ pub(super) fn check_rgb(r: &mut StressReport, at: &At, what: &str, c: [f64; 3]) 
         ok &= check_number(r, at, &format!("{what}[{k}]"), x, true);
     }
     ok
-}
-
-pub(super) fn rgb64(c: Rgb) -> [f64; 3] {
-    c.0.map(f64::from)
 }
 
 /// |a − b| / max(|a|, |b|), 0 when both are 0.
