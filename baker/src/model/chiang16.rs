@@ -51,15 +51,13 @@ use core::f64::consts::PI;
 
 use crate::FiberParams;
 use fiberlut::longitudinal::{self, V_MAX, V_MIN};
-use fiberlut::{wrap_angle, Angles, Rgb};
+use fiberlut::Rgb;
 
-use crate::model::baseline::{validate, LobeShape, ModelError, OffsetRule};
+use crate::model::baseline::ModelError;
 use crate::model::far_field::{
-    far_field_albedo, far_field_eval, graded_albedo_at, near_field_eval, FarFieldRow, Longitudinal,
-    NearField,
+    graded_albedo_at, phi_lobes, smooth_azimuthal, Longitudinal, NearField, NearFieldBase,
 };
-use crate::model::{pointwise_row, FiberModel, LobeAlbedo, Scattering};
-use crate::physics::attenuation::attenuations;
+use crate::model::LobeAlbedo;
 use crate::physics::azimuthal::trimmed_logistic;
 use crate::physics::geometry::Entry;
 use crate::physics::truncated_i0::truncated_ln_i0;
@@ -123,47 +121,39 @@ pub fn tilted_cone(theta_i: f64, p: usize, alpha: f64) -> f64 {
     -s.atan2(c.abs())
 }
 
-/// The Chiang et al. 2016 / pbrt-v4 hair model, near field (given h) or far field.
+/// The Chiang et al. 2016 / pbrt-v4 hair model, near field (given h) or far field; the
+/// detector width [`NearFieldBase::width`] is the logistic scale s.
 #[derive(Clone, Debug)]
 pub struct Chiang16 {
-    params: FiberParams,
-    v: [f64; 4],
-    s: f64,
-    h: Option<f64>,
+    pub(crate) base: NearFieldBase,
     i0: I0Approx,
-    rule: OffsetRule,
 }
 
 impl Chiang16 {
     /// The far field: S = ½∫₋₁¹ S(h) dh, by composite Gauss–Legendre in γ = arcsin h
-    /// ([`OffsetRule::for_width`] with the logistic scale s: panels of width πs/2 in γ, 8
+    /// (`OffsetRule::for_width` with the logistic scale s: panels of width πs/2 in γ, 8
     /// points each, [`KINK_MIN_PANELS`] to 256 panels; e.g. 672 nodes at β_n = 0.1, 256 at
     /// β_n ≥ 0.35). Measured pointwise relative error (against 4× the panels, where
     /// S > 1e-3): 8e-10 at β_n = 0.1, 1.2e-7 at 0.3, 8e-8 at 0.5, 4e-6 at 0.8, 1.1e-5 at 0.9,
     /// 1.4e-6 at 1. The wide lobes converge only algebraically because pbrt's trimmed
     /// logistic of the wrapped offset has a kink at Δφ = ±π, whose position in h moves with
-    /// φ; see `tests::far_field_rule_converged`. Below s ≈ 0.0078 (β_n ≲ 0.04) the cap of
+    /// φ; see `far_field::tests::h_rule_converged`. Below s ≈ 0.0078 (β_n ≲ 0.04) the cap of
     /// 256 panels under-resolves the far field pointwise (the albedo route is unaffected).
     pub fn new(params: FiberParams) -> Result<Chiang16, ModelError> {
-        validate(&params, None)?;
-        let s = logistic_scale(params.beta_n);
+        let base = NearFieldBase::far_field(params, logistic_scale, KINK_MIN_PANELS)?;
         Ok(Chiang16 {
-            params,
-            v: longitudinal_variances(params.beta_m),
-            s,
-            h: None,
+            base,
             i0: I0Approx::Accurate,
-            rule: OffsetRule::for_width(s, KINK_MIN_PANELS),
         })
     }
 
     /// The near field at offset h ∈ [−1, 1] (pbrt-v4's `HairBxDF(h, …)`).
     pub fn near_field(params: FiberParams, h: f64) -> Result<Chiang16, ModelError> {
-        validate(&params, Some(h))?;
-        let mut m = Chiang16::new(params)?;
-        m.h = Some(h);
-        m.rule = OffsetRule::new(1, 1);
-        Ok(m)
+        let base = NearFieldBase::near_field(params, logistic_scale, h)?;
+        Ok(Chiang16 {
+            base,
+            i0: I0Approx::Accurate,
+        })
     }
 
     /// Use `i0` for ln I₀ in the longitudinal lobes.
@@ -171,49 +161,29 @@ impl Chiang16 {
         self.i0 = i0;
         self
     }
-
-    /// The near-field offset, `None` for the far field.
-    pub fn offset(&self) -> Option<f64> {
-        self.h
-    }
-
-    /// [v_R, v_TT, v_TRT, v_res].
-    pub fn variances(&self) -> [f64; 4] {
-        self.v
-    }
-
-    /// The logistic scale s.
-    pub fn logistic_scale(&self) -> f64 {
-        self.s
-    }
-
-    /// The near-field S at offset `h` (whatever this model's own offset), per lobe.
-    pub fn eval_at(&self, a: &Angles<f64>, h: f64) -> Scattering {
-        near_field_eval(self, a, h)
-    }
 }
 
 impl NearField for Chiang16 {
+    const NAME: &'static str = "chiang16";
+
+    fn base(&self) -> &NearFieldBase {
+        &self.base
+    }
+
     /// (θc, v, M_p(θo)) per lobe; M does not depend on h or φ in this model.
     fn longitudinal(&self, theta_i: f64, theta_o: f64) -> Longitudinal {
         core::array::from_fn(|p| {
-            let c = tilted_cone(theta_i, p, self.params.alpha);
-            let v = self.v[p];
+            let c = tilted_cone(theta_i, p, self.base.params.alpha);
+            let v = self.base.v[p];
             (c, v, ln_m(theta_o, c, v, self.i0).exp())
         })
     }
 
     /// A_p(h) N_p(φ − Φ_p(h)) with the camera-side entry at θi; the residual is uniform in φ.
     fn azimuthal(&self, h: f64, theta_i: f64, _theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
-        let eta = self.params.eta;
-        let e = Entry::new(h, eta, theta_i);
-        let ap = attenuations(&e, eta, self.params.sigma_a);
-        core::array::from_fn(|p| {
-            if p < 3 {
-                ap[p] * trimmed_logistic(phi - e.phi(p as u32), self.s)
-            } else {
-                ap[3] * (1.0 / (2.0 * PI))
-            }
+        let s = self.base.width;
+        smooth_azimuthal(&self.base.params, h, theta_i, phi, |x| {
+            trimmed_logistic(x, s)
         })
     }
 
@@ -222,79 +192,24 @@ impl NearField for Chiang16 {
     /// Per-lobe albedo ∫∫ S(θi, θo, φ; h) cos θo dθo dφ of the near field at `h`, by the
     /// graded quadrature of [`graded_albedo_at`]: φ panels around Φ_p(h) at s.
     fn albedo_at(&self, theta_i: f64, h: f64) -> LobeAlbedo {
-        let e = Entry::new(h, self.params.eta, theta_i);
-        let phi_lobes: Vec<LobeShape> = (0..3)
-            .map(|p| LobeShape {
-                center: wrap_angle(e.phi(p)),
-                scale: self.s,
-                reach: 30.0,
-            })
-            .collect();
-        let shape = (self.params.alpha, self.v);
-        graded_albedo_at(self, theta_i, h, shape, |_| phi_lobes.clone())
-    }
-}
-
-impl FiberModel for Chiang16 {
-    fn name(&self) -> &'static str {
-        "chiang16"
-    }
-
-    fn params(&self) -> &FiberParams {
-        &self.params
-    }
-
-    fn eval(&self, a: &Angles<f64>) -> Scattering {
-        match self.h {
-            Some(h) => near_field_eval(self, a, h),
-            None => far_field_eval(self, &self.rule, a),
-        }
-    }
-
-    /// The far field shares one h-average along the row (its azimuthal factor does not read
-    /// θo).
-    fn theta_o_row<'a>(&'a self, theta_i: f64, phi: f64) -> Box<dyn Fn(f64) -> Scattering + 'a> {
-        match self.h {
-            Some(_) => pointwise_row(self, theta_i, phi),
-            None => {
-                let row = FarFieldRow::new(self, &self.rule, theta_i, phi);
-                Box::new(move |theta_o| row.eval(theta_o))
-            }
-        }
-    }
-
-    /// Near field: [`NearField::albedo_at`]. Far field: [`far_field_albedo`].
-    fn albedo(&self, theta_i: f64) -> LobeAlbedo {
-        match self.h {
-            Some(h) => self.albedo_at(theta_i, h),
-            None => far_field_albedo(self, theta_i),
-        }
+        let e = Entry::new(h, self.base.params.eta, theta_i);
+        let lobes = phi_lobes(&e, self.base.width, 30.0);
+        graded_albedo_at(self, theta_i, h, |_| lobes.clone())
     }
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
     use crate::model::checks::furnace_error;
-    use crate::model::{integrate_albedo, AlbedoQuadrature};
+    use crate::model::far_field::tests::{furnace_cases, params, BETAS, FURNACE_THETA_DEG};
+    use crate::model::tests::{tilted, PHYSICS_5_4};
+    use crate::model::FiberModel;
     use fiberlut::rng::SplitMix64;
-
-    pub(crate) const BETAS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
-    pub(crate) const FURNACE_THETA_DEG: [f64; 4] = [0.0, 30.0, 60.0, 85.0];
-
-    fn params(beta_m: f64, beta_n: f64) -> FiberParams {
-        FiberParams {
-            eta: 1.55,
-            beta_m,
-            beta_n,
-            alpha: 0.0,
-            sigma_a: Rgb::zero(),
-            ..FiberParams::default()
-        }
-    }
+    use fiberlut::Angles;
 
     /// The k-th prime base radical inverse of `a` (pbrt's `RadicalInverse(baseIndex, a)`).
-    pub(crate) fn radical_inverse(base_index: usize, mut a: u64) -> f64 {
+    fn radical_inverse(base_index: usize, mut a: u64) -> f64 {
         let base = [2u64, 3, 5, 7, 11, 13, 17, 19][base_index];
         let inv = 1.0 / base as f64;
         let (mut rev, mut mult) = (0u64, 1.0);
@@ -308,7 +223,7 @@ pub(crate) mod tests {
     }
 
     /// pbrt's `SampleUniformSphere`.
-    pub(crate) fn uniform_sphere(u0: f64, u1: f64) -> [f64; 3] {
+    fn uniform_sphere(u0: f64, u1: f64) -> [f64; 3] {
         let z = 1.0 - 2.0 * u0;
         let r = (1.0 - z * z).max(0.0).sqrt();
         let p = 2.0 * PI * u1;
@@ -334,16 +249,11 @@ pub(crate) mod tests {
         assert_eq!(logistic_scale(0.0), S_MIN);
     }
 
-    /// Far-field per-lobe albedo against docs/theory.md §5.4 (Chiang A_p, exact chord), which
-    /// also checks the residual and the absorption path.
+    /// Far-field per-lobe albedo against every row of docs/theory.md §5.4 (Chiang A_p, exact
+    /// chord), which also checks the residual and the absorption path.
     #[test]
     fn lobe_energies_match_physics_5_4() {
-        let rows = [
-            (0.0, 0.5, [0.0749553, 0.339976, 0.00933369, 0.000520989]),
-            (60.0, 0.5, [0.173474, 0.214214, 0.00985449, 0.000654019]),
-            (80.0, 0.0, [0.489683, 0.273045, 0.123120, 0.114152]),
-        ];
-        for (t, sa, want) in rows {
+        for (t, sa, want) in PHYSICS_5_4 {
             let mut p = params(0.3, 0.3);
             p.sigma_a = Rgb::splat(sa);
             let a = Chiang16::new(p).unwrap().albedo(f64::to_radians(t));
@@ -364,15 +274,7 @@ pub(crate) mod tests {
     #[test]
     fn white_furnace_far_field() {
         use rayon::prelude::*;
-        let mut cases = Vec::new();
-        for &bm in &BETAS {
-            for &bn in &BETAS {
-                for &t in &FURNACE_THETA_DEG {
-                    cases.push((bm, bn, t));
-                }
-            }
-        }
-        let worst = cases
+        let worst = furnace_cases(&BETAS, &FURNACE_THETA_DEG)
             .par_iter()
             .map(|&(bm, bn, t)| {
                 let m = Chiang16::new(params(bm, bn)).unwrap();
@@ -384,70 +286,6 @@ pub(crate) mod tests {
         }
         let w = worst.iter().map(|x| x.0).fold(0.0, f64::max);
         eprintln!("chiang16 far-field furnace: max |W − 1| = {w:.3e}");
-    }
-
-    /// The albedo override agrees with the trait's generic quadrature of the far-field eval.
-    #[test]
-    fn albedo_matches_generic_quadrature() {
-        let mut p = params(0.7, 0.7);
-        p.sigma_a = Rgb::new(0.0, 0.3, 1.0);
-        p.alpha = 3f64.to_radians();
-        let m = Chiang16::new(p).unwrap();
-        let t = 0.5;
-        let fast = m.albedo(t);
-        let q = AlbedoQuadrature {
-            panels_sin_theta: 48,
-            panels_phi: 24,
-            order: 8,
-        };
-        let slow = integrate_albedo(&m, t, &q);
-        for l in 0..4 {
-            for c in 0..3 {
-                let (a, b) = (fast[l].0[c], slow[l].0[c]);
-                assert!(
-                    (a - b).abs() < 1e-6 * b.max(1e-3),
-                    "lobe {l} ch {c}: {a} vs {b}"
-                );
-            }
-        }
-    }
-
-    /// The far field is the h-average of the near field, and its h-rule is converged to the
-    /// documented accuracy (measured against 4× the panels).
-    #[test]
-    fn far_field_rule_converged() {
-        let mut rng = SplitMix64::new(7);
-        for &(bn, tol) in &[(0.1, 5e-9), (0.3, 5e-7), (0.8, 2e-5), (0.9, 3e-5)] {
-            let mut p = params(0.2, bn);
-            p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
-            p.alpha = 2f64.to_radians();
-            let m = Chiang16::new(p).unwrap();
-            let mut fine = m.clone();
-            fine.rule = OffsetRule::new(4 * m.rule.nodes.len() / 8, 8);
-            for _ in 0..100 {
-                let a = Angles::new(
-                    (rng.next_f64() - 0.5) * 3.0,
-                    (rng.next_f64() - 0.5) * 3.0,
-                    (rng.next_f64() - 0.5) * 6.2,
-                )
-                .unwrap();
-                let (x, y) = (m.eval(&a), fine.eval(&a));
-                let avg = m
-                    .rule
-                    .nodes
-                    .iter()
-                    .fold(Rgb::zero(), |s, &(h, w)| s + m.eval_at(&a, h).total() * w);
-                for c in 0..3 {
-                    let (u, v, z) = (x.total().0[c], y.total().0[c], avg.0[c]);
-                    // Relative where S matters (> 1e-3; peaks are O(1)), absolute below.
-                    assert!(
-                        (u - v).abs() <= tol * v.abs().max(1e-3),
-                        "β_n={bn}: {u} vs {v}"
-                    );
-                    assert!((u - z).abs() <= 1e-12 * z.abs() + 1e-15);
-                }
-            }
-        }
     }
 
     /// White furnace of the near field by Monte Carlo over h and the light direction (the
@@ -520,7 +358,7 @@ pub(crate) mod tests {
                     continue;
                 }
                 let c = sa.lobes[p].cone.unwrap();
-                let k = 1.0 / ours.v[p].max(V_MIN);
+                let k = 1.0 / ours.base.v[p].max(V_MIN);
                 let arg = k * c.cos().max(0.0) * a.theta_o.cos().max(0.0);
                 let want = (fiberlut::bessel::ln_i0(arg) - truncated_ln_i0(arg)).exp();
                 assert!(
@@ -570,10 +408,7 @@ pub(crate) mod tests {
     #[test]
     fn mirror_symmetry() {
         let mut rng = SplitMix64::new(3);
-        let mut p = params(0.25, 0.35);
-        p.alpha = 4f64.to_radians();
-        p.sigma_a = Rgb::new(0.2, 0.6, 1.4);
-        let far = Chiang16::new(p).unwrap();
+        let far = Chiang16::new(tilted(params(0.25, 0.35))).unwrap();
         for _ in 0..50 {
             let (ti, to, phi) = (
                 (rng.next_f64() - 0.5) * 3.1,

@@ -32,15 +32,14 @@ use core::f64::consts::PI;
 
 use crate::FiberParams;
 use fiberlut::longitudinal;
-use fiberlut::{wrap_angle, Angles, Rgb};
+use fiberlut::Rgb;
 
-use crate::model::baseline::{validate, LobeShape, ModelError, OffsetRule};
-use crate::model::chiang16::{logistic_scale, longitudinal_variances, tilted_cone};
+use crate::model::baseline::ModelError;
+use crate::model::chiang16::{logistic_scale, tilted_cone};
 use crate::model::far_field::{
-    far_field_albedo, far_field_eval, graded_albedo_at, near_field_eval, Longitudinal, NearField,
+    graded_albedo_at, phi_lobes, smooth_azimuthal, Longitudinal, NearField, NearFieldBase,
 };
-use crate::model::{FiberModel, LobeAlbedo, Scattering};
-use crate::physics::attenuation::attenuations;
+use crate::model::LobeAlbedo;
 use crate::physics::azimuthal::wrapped_gaussian;
 use crate::physics::geometry::Entry;
 
@@ -52,110 +51,60 @@ pub fn azimuthal_width(beta_n: f64) -> f64 {
     PI * logistic_scale(beta_n) / 3f64.sqrt()
 }
 
-/// The d'Eon et al. 2011 model (far field only: the h-integral is part of its N_p).
+/// The d'Eon et al. 2011 model (far field only: the h-integral is part of its N_p); the
+/// detector width [`NearFieldBase::width`] is σ_N.
 #[derive(Clone, Debug)]
 pub struct Deon11 {
-    params: FiberParams,
-    v: [f64; 4],
-    sigma_n: f64,
-    rule: OffsetRule,
+    pub(crate) base: NearFieldBase,
 }
 
 impl Deon11 {
     /// Validate `params` and build the model. N_p's h-integral uses composite
     /// Gauss–Legendre in γ = arcsin h with panels of width πσ_N/2, 8 points each,
-    /// [`MIN_PANELS`] to 256 panels ([`OffsetRule::for_width`]). The Gaussian is entire; what
+    /// [`MIN_PANELS`] to 256 panels (`OffsetRule::for_width`). The Gaussian is entire; what
     /// limits convergence is A_p's steep rise at the silhouette: measured pointwise relative
     /// error (where S > 1e-3, against 4× the panels) 4e-9 at β_n = 0.1 (368 nodes), 2e-9 at
     /// 0.3 and 0.8 (256 nodes), vs 2.8e-6 and 5.9e-5 with 4 panels minimum
-    /// (`tests::h_rule_converged`).
+    /// (`far_field::tests::h_rule_converged`). [`NearField::eval_at`] is the integrand of the h-average:
+    /// M_p(θo) A_p(h; θd) D(φ − Φ_p(h; θd)) per lobe, so that S = ½∫₋₁¹ (it) dh.
     pub fn new(params: FiberParams) -> Result<Deon11, ModelError> {
-        validate(&params, None)?;
-        let sigma_n = azimuthal_width(params.beta_n);
-        Ok(Deon11 {
-            params,
-            v: longitudinal_variances(params.beta_m),
-            sigma_n,
-            rule: OffsetRule::for_width(sigma_n, MIN_PANELS),
-        })
-    }
-
-    /// [v_R, v_TT, v_TRT, v_res].
-    pub fn variances(&self) -> [f64; 4] {
-        self.v
-    }
-
-    /// σ_N of the wrapped Gaussian.
-    pub fn azimuthal_width(&self) -> f64 {
-        self.sigma_n
-    }
-
-    /// The integrand of the h-average at offset `h`: M_p(θo) A_p(h; θd) D(φ − Φ_p(h; θd))
-    /// per lobe, so that S = ½∫₋₁¹ (this) dh.
-    pub fn eval_at(&self, a: &Angles<f64>, h: f64) -> Scattering {
-        near_field_eval(self, a, h)
+        let base = NearFieldBase::far_field(params, azimuthal_width, MIN_PANELS)?;
+        Ok(Deon11 { base })
     }
 }
 
 impl NearField for Deon11 {
+    const NAME: &'static str = "deon11";
+
+    fn base(&self) -> &NearFieldBase {
+        &self.base
+    }
+
     fn longitudinal(&self, theta_i: f64, theta_o: f64) -> Longitudinal {
+        let b = &self.base;
         core::array::from_fn(|p| {
-            let c = tilted_cone(theta_i, p, self.params.alpha);
-            (c, self.v[p], longitudinal::mc(theta_o, c, self.v[p]))
+            let c = tilted_cone(theta_i, p, b.params.alpha);
+            (c, b.v[p], longitudinal::mc(theta_o, c, b.v[p]))
         })
     }
 
     /// The smooth-fiber quantities at offset h and the difference angle θd = (θo − θi)/2.
     fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
-        let eta = self.params.eta;
-        let e = Entry::new(h, eta, 0.5 * (theta_o - theta_i));
-        let ap = attenuations(&e, eta, self.params.sigma_a);
-        core::array::from_fn(|p| {
-            if p < 3 {
-                ap[p] * wrapped_gaussian(phi - e.phi(p as u32), self.sigma_n)
-            } else {
-                ap[3] * (1.0 / (2.0 * PI))
-            }
-        })
+        let (b, theta_d) = (&self.base, 0.5 * (theta_o - theta_i));
+        smooth_azimuthal(&b.params, h, theta_d, phi, |x| wrapped_gaussian(x, b.width))
     }
 
     const AZIMUTHAL_READS_THETA_O: bool = true;
 
-    /// Per-lobe albedo of [`Deon11::eval_at`] at offset `h`, by the graded quadrature of
+    /// Per-lobe albedo of [`NearField::eval_at`] at offset `h`, by the graded quadrature of
     /// [`graded_albedo_at`]: φ panels around Φ_p(h; θd(θo)) at σ_N (recomputed for every
     /// θo node).
     fn albedo_at(&self, theta_i: f64, h: f64) -> LobeAlbedo {
-        let eta = self.params.eta;
-        let shape = (self.params.alpha, self.v);
-        graded_albedo_at(self, theta_i, h, shape, |theta_o| {
-            let e = Entry::new(h, eta, 0.5 * (theta_o - theta_i));
-            (0..3)
-                .map(|p| LobeShape {
-                    center: wrap_angle(e.phi(p)),
-                    scale: self.sigma_n,
-                    reach: 10.0,
-                })
-                .collect()
+        let b = &self.base;
+        graded_albedo_at(self, theta_i, h, |theta_o| {
+            let e = Entry::new(h, b.params.eta, 0.5 * (theta_o - theta_i));
+            phi_lobes(&e, b.width, 10.0)
         })
-    }
-}
-
-impl FiberModel for Deon11 {
-    fn name(&self) -> &'static str {
-        "deon11"
-    }
-
-    fn params(&self) -> &FiberParams {
-        &self.params
-    }
-
-    fn eval(&self, a: &Angles<f64>) -> Scattering {
-        far_field_eval(self, &self.rule, a)
-    }
-
-    /// [`far_field_albedo`].
-    fn albedo(&self, theta_i: f64) -> LobeAlbedo {
-        far_field_albedo(self, theta_i)
     }
 }
 
@@ -163,20 +112,10 @@ impl FiberModel for Deon11 {
 mod tests {
     use super::*;
     use crate::model::checks::assert_mirror_symmetric;
-    use crate::model::chiang16::tests::{BETAS, FURNACE_THETA_DEG};
-    use crate::model::{integrate_albedo, AlbedoQuadrature};
-    use fiberlut::rng::SplitMix64;
-
-    fn params(beta_m: f64, beta_n: f64) -> FiberParams {
-        FiberParams {
-            eta: 1.55,
-            beta_m,
-            beta_n,
-            alpha: 0.0,
-            sigma_a: Rgb::zero(),
-            ..FiberParams::default()
-        }
-    }
+    use crate::model::far_field::tests::{furnace_cases, params, BETAS, FURNACE_THETA_DEG};
+    use crate::model::tests::{tilted, PHYSICS_5_4};
+    use crate::model::FiberModel;
+    use fiberlut::Angles;
 
     /// White furnace, σa = 0, α = 0, θi ∈ {0, 30, 60, 85}°,
     /// β_m, β_n ∈ {0.1, …, 0.9}: total albedo = 1 ± 1e-2.
@@ -191,23 +130,7 @@ mod tests {
     #[test]
     #[ignore = "fails by up to 25% at θi = 85° (model property, see doc comment)"]
     fn white_furnace() {
-        use rayon::prelude::*;
-        let mut cases = Vec::new();
-        for &bm in &BETAS {
-            for &bn in &BETAS {
-                for &t in &FURNACE_THETA_DEG {
-                    cases.push((bm, bn, t));
-                }
-            }
-        }
-        let res: Vec<_> = cases
-            .par_iter()
-            .map(|&(bm, bn, t)| {
-                let a = Deon11::new(params(bm, bn)).unwrap().albedo(t.to_radians());
-                let tot = a.iter().fold(Rgb::zero(), |x, y| x + *y).0[0];
-                (tot, bm, bn, t)
-            })
-            .collect();
+        let res = furnace_totals(&BETAS, &FURNACE_THETA_DEG);
         let worst = res
             .iter()
             .copied()
@@ -217,12 +140,7 @@ mod tests {
             "deon11 furnace: worst W = {:.6} at β_m={} β_n={} θi={}°",
             worst.0, worst.1, worst.2, worst.3
         );
-        for &(tot, bm, bn, t) in &res {
-            assert!(
-                (tot - 1.0).abs() < 1e-2,
-                "β_m={bm} β_n={bn} θi={t}°: W = {tot}"
-            );
-        }
+        assert_furnace_within_1e_2(&res);
     }
 
     /// Where the furnace tolerance holds: θi ∈ {0°, 30°} over the whole roughness grid
@@ -230,23 +148,24 @@ mod tests {
     /// lobes).
     #[test]
     fn white_furnace_at_moderate_incidence() {
+        assert_furnace_within_1e_2(&furnace_totals(&[0.1, 0.9], &[0.0, 30.0]));
+    }
+
+    /// (W, β_m, β_n, θi in degrees) of the [`furnace_cases`], W the first channel of the total
+    /// albedo at σa = 0, α = 0.
+    fn furnace_totals(beta_n: &[f64], theta_deg: &[f64]) -> Vec<(f64, f64, f64, f64)> {
         use rayon::prelude::*;
-        let mut cases = Vec::new();
-        for &bm in &BETAS {
-            for &bn in &[0.1, 0.9] {
-                for &t in &[0.0f64, 30.0] {
-                    cases.push((bm, bn, t));
-                }
-            }
-        }
-        let res: Vec<_> = cases
+        furnace_cases(beta_n, theta_deg)
             .par_iter()
             .map(|&(bm, bn, t)| {
                 let a = Deon11::new(params(bm, bn)).unwrap().albedo(t.to_radians());
                 (a.iter().fold(Rgb::zero(), |x, y| x + *y).0[0], bm, bn, t)
             })
-            .collect();
-        for &(tot, bm, bn, t) in &res {
+            .collect()
+    }
+
+    fn assert_furnace_within_1e_2(res: &[(f64, f64, f64, f64)]) {
+        for &(tot, bm, bn, t) in res {
             assert!(
                 (tot - 1.0).abs() < 1e-2,
                 "β_m={bm} β_n={bn} θi={t}°: W = {tot}"
@@ -267,75 +186,10 @@ mod tests {
         }
     }
 
-    /// The albedo route agrees with the trait's generic quadrature of `eval`.
-    #[test]
-    fn albedo_matches_generic_quadrature() {
-        let mut p = params(0.6, 0.7);
-        p.sigma_a = Rgb::new(0.0, 0.3, 1.0);
-        p.alpha = 3f64.to_radians();
-        let m = Deon11::new(p).unwrap();
-        let fast = m.albedo(0.5);
-        let q = AlbedoQuadrature {
-            panels_sin_theta: 48,
-            panels_phi: 16,
-            order: 8,
-        };
-        let slow = integrate_albedo(&m, 0.5, &q);
-        for l in 0..4 {
-            for c in 0..3 {
-                let (a, b) = (fast[l].0[c], slow[l].0[c]);
-                assert!(
-                    (a - b).abs() < 1e-5 * b.max(1e-3),
-                    "lobe {l} ch {c}: {a} vs {b}"
-                );
-            }
-        }
-    }
-
-    /// The far field's h-rule is converged (against 4× the panels) and is the h-average of
-    /// `eval_at`.
-    #[test]
-    fn h_rule_converged() {
-        let mut rng = SplitMix64::new(11);
-        for &bn in &[0.1, 0.3, 0.8] {
-            let mut p = params(0.2, bn);
-            p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
-            p.alpha = 2f64.to_radians();
-            let m = Deon11::new(p).unwrap();
-            let mut fine = m.clone();
-            fine.rule = OffsetRule::new(4 * m.rule.nodes.len() / 8, 8);
-            for _ in 0..100 {
-                let a = Angles::new(
-                    (rng.next_f64() - 0.5) * 3.0,
-                    (rng.next_f64() - 0.5) * 3.0,
-                    (rng.next_f64() - 0.5) * 6.2,
-                )
-                .unwrap();
-                let (x, y) = (m.eval(&a).total(), fine.eval(&a).total());
-                let avg = m
-                    .rule
-                    .nodes
-                    .iter()
-                    .fold(Rgb::zero(), |s, &(h, w)| s + m.eval_at(&a, h).total() * w);
-                for c in 0..3 {
-                    let (u, v, z) = (x.0[c], y.0[c], avg.0[c]);
-                    assert!(
-                        (u - v).abs() <= 2e-8 * v.abs().max(1e-3),
-                        "β_n={bn}: {u} vs {v}"
-                    );
-                    assert!((u - z).abs() <= 1e-12 * z.abs() + 1e-15);
-                }
-            }
-        }
-    }
-
     /// S(φ) = S(−φ), with tilt and absorption.
     #[test]
     fn mirror_symmetry() {
-        let mut p = params(0.25, 0.35);
-        p.alpha = 4f64.to_radians();
-        p.sigma_a = Rgb::new(0.2, 0.6, 1.4);
-        let m = Deon11::new(p).unwrap();
+        let m = Deon11::new(tilted(params(0.25, 0.35))).unwrap();
         assert_mirror_symmetric(&m, 5, 50, 1e-12);
     }
 
@@ -346,7 +200,7 @@ mod tests {
         let mut p = params(0.3, 0.3);
         p.sigma_a = Rgb::splat(0.5);
         let m = Deon11::new(p).unwrap();
-        let want = [0.173474, 0.214214, 0.00985449, 0.000654019]; // θ = 60°, σa = 0.5
+        let (_, _, want) = PHYSICS_5_4[3]; // θ = 60°, σa = 0.5
         let ti = 60f64.to_radians();
         let gl = crate::physics::quadrature::GaussLegendre::new(8);
         let mut e = [0.0; 4];

@@ -32,9 +32,9 @@ use std::rc::Rc;
 
 use crate::FiberParams;
 use fiberlut::longitudinal;
-use fiberlut::{wrap_angle, Angles, InvalidInput, Lobe, Rgb};
+use fiberlut::{wrap_angle, Angles, InvalidInput, Rgb};
 
-use super::{FiberModel, LobeAlbedo, LobeValue, Scattering};
+use super::{FiberModel, LobeAlbedo, Scattering};
 use crate::physics::attenuation::attenuations;
 use crate::physics::azimuthal::wrapped_gaussian;
 use crate::physics::geometry::Entry;
@@ -530,19 +530,13 @@ impl FiberModel for Deon14 {
         &self.params
     }
 
+    /// The lobe form of its [`Deon14::lobe_params`], which define the model.
+    fn lobe_params(&self, theta_i: f64, phi: f64) -> Option<[LobeParams; 4]> {
+        Some(Deon14::lobe_params(self, theta_i, phi))
+    }
+
     fn eval(&self, a: &Angles<f64>) -> Scattering {
-        let lp = self.lobe_params(a.theta_i, a.phi);
-        let theta_o = a.theta_o.clamp(-FRAC_PI_2, FRAC_PI_2);
-        let mut s = Scattering::default();
-        for l in Lobe::ALL {
-            let q = &lp[l.index()];
-            s.lobes[l.index()] = LobeValue {
-                value: q.n * longitudinal::mc(theta_o, q.cone, q.v),
-                cone: Some(q.cone),
-                variance: Some(q.v),
-            };
-        }
-        s
+        Scattering::from_lobe_params(&Deon14::lobe_params(self, a.theta_i, a.phi), a.theta_o)
     }
 
     /// ∫ S_p dωo = ∫ N_p dφ exactly: M_c is normalized for every (θi, φ), and every node's
@@ -552,10 +546,6 @@ impl FiberModel for Deon14 {
     fn albedo(&self, theta_i: f64) -> LobeAlbedo {
         let theta_i = theta_i.clamp(-FRAC_PI_2, FRAC_PI_2);
         self.with_slice(theta_i, |s, _| s.albedo)
-    }
-
-    fn lobe_params(&self, theta_i: f64, phi: f64) -> Option<[LobeParams; 4]> {
-        Some(Deon14::lobe_params(self, theta_i, phi))
     }
 }
 

@@ -12,13 +12,17 @@
 //! h-integration of per-h albedos, and the reuse of one h-integral along a θo row live here,
 //! once.
 
-use fiberlut::{Angles, Rgb};
+use core::f64::consts::PI;
 
 use fiberlut::longitudinal::V_MIN;
+use fiberlut::{wrap_angle, Angles, Rgb};
 
-use crate::model::baseline::{integrate_sphere, LobeShape, OffsetRule};
-use crate::model::chiang16::tilted_cone;
-use crate::model::{LobeAlbedo, LobeValue, Scattering};
+use crate::model::baseline::{integrate_sphere, validate, LobeShape, ModelError, OffsetRule};
+use crate::model::chiang16::{longitudinal_variances, tilted_cone};
+use crate::model::{pointwise_row, FiberModel, LobeAlbedo, LobeValue, Scattering};
+use crate::physics::attenuation::attenuations;
+use crate::physics::geometry::Entry;
+use crate::FiberParams;
 
 /// Gauss–Legendre nodes in γ (one panel) of the h-average of per-h albedos in
 /// [`far_field_albedo`]. The per-h albedo Σ_p A_p(h)·∫∫M_p N_p is smooth in γ = arcsin h, but
@@ -32,8 +36,63 @@ pub const ALBEDO_OFFSET_NODES: usize = 32;
 /// its longitudinal factor.
 pub type Longitudinal = [(f64, f64, f64); 4];
 
-/// A model resolved by the offset h, in the factored form of the module docs.
+/// What a near-field model here is built from besides its own options: the parameters,
+/// the longitudinal variances of Chiang et al. 2016, Eq. 7 ([`longitudinal_variances`]), the
+/// width of the azimuthal detector N_p and the offset (or the far field's h-rule).
+#[derive(Clone, Debug)]
+pub struct NearFieldBase {
+    pub params: FiberParams,
+    /// [v_R, v_TT, v_TRT, v_res], radians².
+    pub v: [f64; 4],
+    /// Width of N_p in φ, radians (a logistic scale or a Gaussian standard deviation).
+    pub width: f64,
+    /// The near-field offset h ∈ [−1, 1]; `None` for the far field.
+    pub h: Option<f64>,
+    /// The nodes of ½∫₋₁¹ · dh: [`OffsetRule::for_width`] of `width` in the far field, the
+    /// single node h = 0 (unused) in the near field.
+    pub rule: OffsetRule,
+}
+
+impl NearFieldBase {
+    /// The far field of validated `params`: detector width `width(β_n)`, radians, and the
+    /// h-rule [`OffsetRule::for_width`] with at least `min_panels` γ panels.
+    pub fn far_field(
+        params: FiberParams,
+        width: fn(f64) -> f64,
+        min_panels: usize,
+    ) -> Result<NearFieldBase, ModelError> {
+        validate(&params, None)?;
+        let width = width(params.beta_n);
+        Ok(NearFieldBase {
+            params,
+            v: longitudinal_variances(params.beta_m),
+            width,
+            h: None,
+            rule: OffsetRule::for_width(width, min_panels),
+        })
+    }
+
+    /// The near field at offset `h` ∈ [−1, 1] (validated).
+    pub fn near_field(
+        params: FiberParams,
+        width: fn(f64) -> f64,
+        h: f64,
+    ) -> Result<NearFieldBase, ModelError> {
+        validate(&params, Some(h))?;
+        let mut b = NearFieldBase::far_field(params, width, 1)?;
+        b.h = Some(h);
+        b.rule = OffsetRule::new(1, 1);
+        Ok(b)
+    }
+}
+
+/// A model resolved by the offset h, in the factored form of the module docs. Every such
+/// model is a [`FiberModel`]: its near field at [`NearFieldBase::h`], else the far field.
 pub trait NearField: Send + Sync {
+    /// The name used on the command line and in manifests.
+    const NAME: &'static str;
+    /// Parameters, variances, detector width and offset.
+    fn base(&self) -> &NearFieldBase;
     /// The h-independent longitudinal factor of every lobe at (θi, θo).
     fn longitudinal(&self, theta_i: f64, theta_o: f64) -> Longitudinal;
     /// The azimuthal factor a_p(h; θi, θo, φ) of every lobe, RGB, per radian of φ.
@@ -43,6 +102,83 @@ pub trait NearField: Send + Sync {
     const AZIMUTHAL_READS_THETA_O: bool;
     /// Per-lobe albedo ∫ S(·; h) dωo of the near field at offset `h`.
     fn albedo_at(&self, theta_i: f64, h: f64) -> LobeAlbedo;
+    /// The near field at offset `h` (whatever the model's own offset): S_p = M_p · a_p(h).
+    fn eval_at(&self, a: &Angles<f64>, h: f64) -> Scattering {
+        let lon = self.longitudinal(a.theta_i, a.theta_o);
+        pack(lon, self.azimuthal(h, a.theta_i, a.theta_o, a.phi))
+    }
+}
+
+impl<M: NearField> FiberModel for M {
+    fn name(&self) -> &'static str {
+        M::NAME
+    }
+
+    fn params(&self) -> &FiberParams {
+        &self.base().params
+    }
+
+    /// The near field at the model's offset, else the far field S̄_p = M_p · ā_p.
+    fn eval(&self, a: &Angles<f64>) -> Scattering {
+        match self.base().h {
+            Some(h) => self.eval_at(a, h),
+            None => FarFieldRow::new(self, a.theta_i, a.phi).eval(a.theta_o),
+        }
+    }
+
+    /// The far field shares one h-average along the row where the azimuthal factor does
+    /// not read θo.
+    fn theta_o_row<'a>(&'a self, theta_i: f64, phi: f64) -> Box<dyn Fn(f64) -> Scattering + 'a> {
+        match self.base().h {
+            Some(_) => pointwise_row(self, theta_i, phi),
+            None => {
+                let row = FarFieldRow::new(self, theta_i, phi);
+                Box::new(move |theta_o| row.eval(theta_o))
+            }
+        }
+    }
+
+    /// Near field: [`NearField::albedo_at`]. Far field: [`far_field_albedo`].
+    fn albedo(&self, theta_i: f64) -> LobeAlbedo {
+        match self.base().h {
+            Some(h) => self.albedo_at(theta_i, h),
+            None => far_field_albedo(self, theta_i),
+        }
+    }
+}
+
+/// The azimuthal factor of the smooth fiber entered at offset `h` with longitudinal angle
+/// `theta` ([`Entry::new`]): a_p = A_p(h) D(φ − Φ_p(h)) for p < 3, with the detector
+/// `detector(Δφ)` per radian, and A_3(h)/(2π) for the residual, uniform in φ; the
+/// attenuations A_p of [`attenuations`] with the σa of `params`. RGB, per radian of φ.
+pub fn smooth_azimuthal(
+    params: &FiberParams,
+    h: f64,
+    theta: f64,
+    phi: f64,
+    detector: impl Fn(f64) -> f64,
+) -> [Rgb<f64>; 4] {
+    let e = Entry::new(h, params.eta, theta);
+    let ap = attenuations(&e, params.eta, params.sigma_a);
+    core::array::from_fn(|p| {
+        if p < 3 {
+            ap[p] * detector(phi - e.phi(p as u32))
+        } else {
+            ap[3] * (1.0 / (2.0 * PI))
+        }
+    })
+}
+
+/// The φ-lobes of R, TT and TRT for [`graded_albedo_at`]: centred on Φ_p(h) of `e`, of
+/// width `scale` radians, reaching `reach` widths.
+pub fn phi_lobes(e: &Entry, scale: f64, reach: f64) -> Vec<LobeShape> {
+    (0..3)
+        .map(|p| LobeShape {
+            center: wrap_angle(e.phi(p)),
+            scale,
+            reach,
+        })
+        .collect()
 }
 
 /// S per lobe from the longitudinal factors and the (near- or far-field) azimuthal factors:
@@ -58,12 +194,6 @@ pub fn pack(lon: Longitudinal, n: [Rgb<f64>; 4]) -> Scattering {
         };
     }
     out
-}
-
-/// The near field at offset `h`: S_p = M_p · a_p(h).
-pub fn near_field_eval<M: NearField>(model: &M, a: &Angles<f64>, h: f64) -> Scattering {
-    let lon = model.longitudinal(a.theta_i, a.theta_o);
-    pack(lon, model.azimuthal(h, a.theta_i, a.theta_o, a.phi))
 }
 
 /// ā_p = ½∫₋₁¹ a_p dh by the nodes of `rule` (weights summing to 1).
@@ -83,43 +213,32 @@ pub fn average_azimuthal<M: NearField>(
     n
 }
 
-/// The far field S̄_p = M_p · ā_p.
-pub fn far_field_eval<M: NearField>(model: &M, rule: &OffsetRule, a: &Angles<f64>) -> Scattering {
-    let lon = model.longitudinal(a.theta_i, a.theta_o);
-    pack(
-        lon,
-        average_azimuthal(model, rule, a.theta_i, a.theta_o, a.phi),
-    )
-}
-
 /// The per-h albedo of a near field whose longitudinal lobes are d'Eon's M_c on the tilted
-/// cones of [`tilted_cone`] with variances `v`, by the graded iterated quadrature of
-/// [`integrate_sphere`] applied to [`near_field_eval`]: θo panels graded around every lobe's
-/// cone θc,p at √v_p, φ panels around the azimuthal lobes that `phi_lobes(θo)` names.
+/// cones of [`tilted_cone`] with the variances of [`NearFieldBase::v`], by the graded
+/// iterated quadrature of [`integrate_sphere`] applied to [`NearField::eval_at`]: θo panels
+/// graded around every lobe's cone θc,p at √v_p, φ panels around the azimuthal lobes that
+/// `phi_lobes(θo)` names.
 pub fn graded_albedo_at<M: NearField>(
     model: &M,
     theta_i: f64,
     h: f64,
-    (alpha, v): (f64, [f64; 4]),
     phi_lobes: impl FnMut(f64) -> Vec<LobeShape>,
 ) -> LobeAlbedo {
+    let b = model.base();
     let theta_lobes: Vec<LobeShape> = (0..4)
         .map(|p| LobeShape {
-            center: tilted_cone(theta_i, p, alpha),
-            scale: v[p].max(V_MIN).sqrt(),
+            center: tilted_cone(theta_i, p, b.params.alpha),
+            scale: b.v[p].max(V_MIN).sqrt(),
             reach: 10.0,
         })
         .collect();
     integrate_sphere(&theta_lobes, phi_lobes, |theta_o, phi| {
-        near_field_eval(
-            model,
-            &Angles {
-                theta_i,
-                theta_o,
-                phi,
-            },
-            h,
-        )
+        let a = Angles {
+            theta_i,
+            theta_o,
+            phi,
+        };
+        model.eval_at(&a, h)
     })
 }
 
@@ -141,9 +260,9 @@ pub fn far_field_albedo<M: NearField>(model: &M, theta_i: f64) -> LobeAlbedo {
     out
 }
 
-/// The far field along θo at one (θi, φ). For a model whose azimuthal factor does not read
-/// θo the h-average is computed once here and every θo costs one longitudinal evaluation;
-/// the values equal [`far_field_eval`]'s bit for bit.
+/// The far field S̄_p = M_p · ā_p along θo at one (θi, φ). For a model whose azimuthal
+/// factor does not read θo the h-average is computed once here and every θo costs one
+/// longitudinal evaluation.
 pub struct FarFieldRow<'a, M: NearField> {
     model: &'a M,
     rule: &'a OffsetRule,
@@ -154,7 +273,9 @@ pub struct FarFieldRow<'a, M: NearField> {
 }
 
 impl<'a, M: NearField> FarFieldRow<'a, M> {
-    pub fn new(model: &'a M, rule: &'a OffsetRule, theta_i: f64, phi: f64) -> Self {
+    /// The row of `model`'s far field, by its rule [`NearFieldBase::rule`].
+    pub fn new(model: &'a M, theta_i: f64, phi: f64) -> Self {
+        let rule = &model.base().rule;
         let shared = (!M::AZIMUTHAL_READS_THETA_O)
             .then(|| average_azimuthal(model, rule, theta_i, 0.0, phi));
         FarFieldRow {
@@ -172,5 +293,126 @@ impl<'a, M: NearField> FarFieldRow<'a, M> {
             average_azimuthal(self.model, self.rule, self.theta_i, theta_o, self.phi)
         });
         pack(self.model.longitudinal(self.theta_i, theta_o), n)
+    }
+}
+
+/// Test support shared by the near-field models' tests.
+#[cfg(test)]
+pub(crate) mod tests {
+    use fiberlut::rng::SplitMix64;
+    use fiberlut::{Angles, Rgb};
+
+    use super::NearField;
+    use crate::model::baseline::OffsetRule;
+    use crate::model::chiang16::Chiang16;
+    use crate::model::deon11::Deon11;
+    use crate::model::tests::assert_albedo_close;
+    pub(crate) use crate::model::tests::params;
+    use crate::model::{integrate_albedo, AlbedoQuadrature, FiberModel};
+    use crate::FiberParams;
+
+    /// The roughness grid of the white-furnace tests.
+    pub(crate) const BETAS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
+    /// The incidence angles θi of the white-furnace tests, degrees.
+    pub(crate) const FURNACE_THETA_DEG: [f64; 4] = [0.0, 30.0, 60.0, 85.0];
+
+    /// (β_m, β_n, θi in degrees) for β_m over [`BETAS`] and the given β_n and θi.
+    pub(crate) fn furnace_cases(beta_n: &[f64], theta_deg: &[f64]) -> Vec<(f64, f64, f64)> {
+        let mut cases = Vec::new();
+        for &bm in &BETAS {
+            for &bn in beta_n {
+                for &t in theta_deg {
+                    cases.push((bm, bn, t));
+                }
+            }
+        }
+        cases
+    }
+
+    /// The albedo route against [`integrate_albedo`] at θi = 0.5 (48 sin θo panels,
+    /// `panels_phi` φ panels, 8 points each) with β_m, β_n = 0.7, σa = (0, 0.3, 1) and
+    /// α = 3°: every lobe and channel within `rel` relative of max(quadrature, 1e-3).
+    pub(crate) fn assert_albedo_matches_quadrature<M: FiberModel>(
+        new: impl Fn(FiberParams) -> M,
+        beta_m: f64,
+        panels_phi: usize,
+        rel: f64,
+    ) {
+        let mut p = params(beta_m, 0.7);
+        p.sigma_a = Rgb::new(0.0, 0.3, 1.0);
+        p.alpha = 3f64.to_radians();
+        let m = new(p);
+        let q = AlbedoQuadrature {
+            panels_sin_theta: 48,
+            panels_phi,
+            order: 8,
+        };
+        let slow = integrate_albedo(&m, 0.5, &q);
+        assert_albedo_close(&m.albedo(0.5), &slow, |b| rel * b.max(1e-3), "");
+    }
+
+    /// The far field's h-rule is converged and is the h-average of [`NearField::eval_at`]:
+    /// for each (β_n, tolerance) of `cases`, at β_m = 0.2, σa = (0.1, 0.5, 2), α = 2°, and
+    /// 100 random directions drawn from `seed`, the total S agrees within the tolerance
+    /// (relative where S > 1e-3, absolute below) with the rule of 4× the panels (`rule_of`
+    /// gives a model's rule to refine), and within 1e-12 relative with the explicit average.
+    pub(crate) fn assert_h_rule_converged<M: NearField + Clone>(
+        seed: u64,
+        cases: &[(f64, f64)],
+        new: impl Fn(FiberParams) -> M,
+        rule_of: impl Fn(&mut M) -> &mut OffsetRule,
+    ) {
+        let mut rng = SplitMix64::new(seed);
+        for &(bn, tol) in cases {
+            let mut p = params(0.2, bn);
+            p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
+            p.alpha = 2f64.to_radians();
+            let m = new(p);
+            let mut fine = m.clone();
+            let nodes = m.base().rule.nodes.len();
+            *rule_of(&mut fine) = OffsetRule::new(4 * nodes / 8, 8);
+            for _ in 0..100 {
+                let a = Angles::new(
+                    (rng.next_f64() - 0.5) * 3.0,
+                    (rng.next_f64() - 0.5) * 3.0,
+                    (rng.next_f64() - 0.5) * 6.2,
+                )
+                .unwrap();
+                let (x, y) = (m.eval(&a).total(), fine.eval(&a).total());
+                let avg = m
+                    .base()
+                    .rule
+                    .nodes
+                    .iter()
+                    .fold(Rgb::zero(), |s, &(h, w)| s + m.eval_at(&a, h).total() * w);
+                for c in 0..3 {
+                    let (u, v, z) = (x.0[c], y.0[c], avg.0[c]);
+                    assert!(
+                        (u - v).abs() <= tol * v.abs().max(1e-3),
+                        "β_n={bn}: {u} vs {v}"
+                    );
+                    assert!((u - z).abs() <= 1e-12 * z.abs() + 1e-15);
+                }
+            }
+        }
+    }
+
+    /// The albedo routes agree with the trait's generic quadrature of the far-field eval.
+    #[test]
+    fn albedo_matches_generic_quadrature() {
+        assert_albedo_matches_quadrature(|p| Chiang16::new(p).unwrap(), 0.7, 24, 1e-6);
+        assert_albedo_matches_quadrature(|p| Deon11::new(p).unwrap(), 0.6, 16, 1e-5);
+    }
+
+    /// The far fields are the h-averages of their near fields, and their h-rules are
+    /// converged to the accuracy their constructors document (against 4× the panels).
+    #[test]
+    fn h_rule_converged() {
+        let chiang16 = [(0.1, 5e-9), (0.3, 5e-7), (0.8, 2e-5), (0.9, 3e-5)];
+        let new = |p| Chiang16::new(p).unwrap();
+        assert_h_rule_converged(7, &chiang16, new, |m| &mut m.base.rule);
+        let deon11 = [(0.1, 2e-8), (0.3, 2e-8), (0.8, 2e-8)];
+        let new = |p| Deon11::new(p).unwrap();
+        assert_h_rule_converged(11, &deon11, new, |m| &mut m.base.rule);
     }
 }

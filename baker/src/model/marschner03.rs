@@ -83,26 +83,18 @@ impl Default for Caustic {
 pub fn fresnel_bravais(eta_perp: f64, eta_par: f64, gamma: f64) -> f64 {
     let c = gamma.cos().abs();
     let s = gamma.sin();
-    let perp = {
-        let st = s / eta_perp;
+    // |r|² of one polarization at index η, given r(η, cos γt); TIR reflects everything.
+    let polarized = |eta: f64, r: &dyn Fn(f64) -> f64| {
+        let st = s / eta;
         if st.abs() >= 1.0 {
             1.0
         } else {
-            let ct = (1.0 - st * st).sqrt();
-            let r = (c - eta_perp * ct) / (c + eta_perp * ct);
+            let r = r((1.0 - st * st).sqrt());
             r * r
         }
     };
-    let par = {
-        let st = s / eta_par;
-        if st.abs() >= 1.0 {
-            1.0
-        } else {
-            let ct = (1.0 - st * st).sqrt();
-            let r = (eta_par * c - ct) / (eta_par * c + ct);
-            r * r
-        }
-    };
+    let perp = polarized(eta_perp, &|ct| (c - eta_perp * ct) / (c + eta_perp * ct));
+    let par = polarized(eta_par, &|ct| (eta_par * c - ct) / (eta_par * c + ct));
     0.5 * (perp + par)
 }
 
@@ -287,17 +279,12 @@ impl FiberModel for Marschner03 {
 mod tests {
     use super::*;
     use crate::model::checks::assert_mirror_symmetric;
+    use crate::model::tests::tilted;
     use crate::model::{integrate_albedo, AlbedoQuadrature};
 
+    /// η = 1.55, β_n = 0.3, σa = 0, α = 0.
     fn params(beta_m: f64) -> FiberParams {
-        FiberParams {
-            eta: 1.55,
-            beta_m,
-            beta_n: 0.3,
-            alpha: 0.0,
-            sigma_a: Rgb::zero(),
-            ..FiberParams::default()
-        }
+        crate::model::tests::params(beta_m, 0.3)
     }
 
     /// The roots solve Φ_p = φ (mod 2π), and their number is right: 1 for R and TT, 1 or 3
@@ -366,10 +353,7 @@ mod tests {
     /// S(φ) = S(−φ), with tilt and absorption.
     #[test]
     fn mirror_symmetry() {
-        let mut p = params(0.3);
-        p.alpha = 4f64.to_radians();
-        p.sigma_a = Rgb::new(0.2, 0.6, 1.4);
-        let m = Marschner03::new(p).unwrap();
+        let m = Marschner03::new(tilted(params(0.3))).unwrap();
         assert_mirror_symmetric(&m, 13, 200, 1e-9);
     }
 

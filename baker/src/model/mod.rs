@@ -69,6 +69,19 @@ pub struct Scattering {
 }
 
 impl Scattering {
+    /// S_p = N_p · M_c(θo | θcone_p, v_p) of each lobe in the lobe form (docs/theory.md
+    /// §2.5), with θo clamped to [−π/2, π/2]; 1/sr, RGB.
+    pub fn from_lobe_params(lp: &[LobeParams; 4], theta_o: f64) -> Scattering {
+        let theta_o = theta_o.clamp(-core::f64::consts::FRAC_PI_2, core::f64::consts::FRAC_PI_2);
+        Scattering {
+            lobes: lp.map(|q| LobeValue {
+                value: q.n * fiberlut::longitudinal::mc(theta_o, q.cone, q.v),
+                cone: Some(q.cone),
+                variance: Some(q.v),
+            }),
+        }
+    }
+
     pub fn lobe(&self, l: Lobe) -> &LobeValue {
         &self.lobes[l.index()]
     }
@@ -188,4 +201,59 @@ pub fn integrate_albedo<M: FiberModel + ?Sized>(
         }
     }
     out
+}
+
+/// Test support shared by the models' tests.
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::LobeAlbedo;
+    use crate::FiberParams;
+    use fiberlut::Rgb;
+
+    /// The smooth-fiber lobe energies Ē_p = ½∫A_p dh of docs/theory.md §5.4 at η = 1.55:
+    /// (θi in degrees, σa in 1/radius, [R, TT, TRT, res]).
+    pub(crate) const PHYSICS_5_4: [(f64, f64, [f64; 4]); 5] = [
+        (0.0, 0.0, [0.0749553, 0.861791, 0.0556718, 0.00758185]),
+        (0.0, 0.5, [0.0749553, 0.339976, 0.00933369, 0.000520989]),
+        (30.0, 0.0, [0.0861808, 0.842768, 0.0614188, 0.00963236]),
+        (60.0, 0.5, [0.173474, 0.214214, 0.00985449, 0.000654019]),
+        (80.0, 0.0, [0.489683, 0.273045, 0.123120, 0.114152]),
+    ];
+
+    /// η = 1.55, σa = 0, α = 0 and the given roughness.
+    pub(crate) fn params(beta_m: f64, beta_n: f64) -> FiberParams {
+        FiberParams {
+            eta: 1.55,
+            beta_m,
+            beta_n,
+            alpha: 0.0,
+            sigma_a: Rgb::zero(),
+            ..FiberParams::default()
+        }
+    }
+
+    /// `p` with the tilt α = 4° and the absorption σa = (0.2, 0.6, 1.4) 1/radius of the
+    /// symmetry tests.
+    pub(crate) fn tilted(p: FiberParams) -> FiberParams {
+        FiberParams {
+            alpha: 4f64.to_radians(),
+            sigma_a: Rgb::new(0.2, 0.6, 1.4),
+            ..p
+        }
+    }
+
+    /// Every lobe and channel of `got` lies within `tol(want)` of `want` (strictly).
+    pub(crate) fn assert_albedo_close(
+        got: &LobeAlbedo,
+        want: &LobeAlbedo,
+        tol: impl Fn(f64) -> f64,
+        what: &str,
+    ) {
+        for p in 0..4 {
+            for c in 0..3 {
+                let (a, b) = (got[p].0[c], want[p].0[c]);
+                assert!((a - b).abs() < tol(b), "{what} lobe {p} ch {c}: {a} vs {b}");
+            }
+        }
+    }
 }

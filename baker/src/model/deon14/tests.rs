@@ -3,6 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
+use crate::model::tests::{assert_albedo_close, PHYSICS_5_4};
 use crate::physics::fresnel::fresnel_dielectric;
 use crate::physics::geometry::{bravais_index, dphi_dh};
 use crate::physics::quadrature::GaussLegendre;
@@ -440,17 +441,8 @@ fn albedo_override_matches_phi_quadrature_of_n() {
                 }
             }
         }
-        let ex = m.albedo(ti);
-        for p in 0..4 {
-            for c in 0..3 {
-                assert!(
-                    (q[p].0[c] - ex[p].0[c]).abs() < 1e-9,
-                    "β={beta} θi={td} p={p}: {} vs {}",
-                    q[p].0[c],
-                    ex[p].0[c]
-                );
-            }
-        }
+        let what = format!("β={beta} θi={td}");
+        assert_albedo_close(&q, &m.albedo(ti), |_| 1e-9, &what);
     }
 }
 
@@ -486,16 +478,7 @@ fn albedo_override_matches_integrate_albedo() {
             .map(|i| (q[i / 3].0[i % 3] - ex[i / 3].0[i % 3]).abs())
             .fold(0.0, f64::max);
         println!("quadrature of eval vs override at θi={ti}: max abs diff {worst:.2e}");
-        for p in 0..4 {
-            for c in 0..3 {
-                assert!(
-                    (q[p].0[c] - ex[p].0[c]).abs() < 2e-4,
-                    "θi={ti} p={p} c={c}: {} vs {}",
-                    q[p].0[c],
-                    ex[p].0[c]
-                );
-            }
-        }
+        assert_albedo_close(&q, &ex, |_| 2e-4, &format!("θi={ti}"));
     }
 }
 
@@ -572,19 +555,12 @@ fn measure_timing() {
 fn lobe_energies_match_smooth_reference_physics_5_4() {
     // deon14's lobe albedos are the smooth-fiber Ē_p = ½∫A_p dh at every β (the roughness
     // only redistributes energy in φ and θo); docs/theory.md §5.4 table, η = 1.55.
-    let rows = [
-        (0.0, 0.0, [0.0749553, 0.861791, 0.0556718, 0.00758185]),
-        (0.0, 0.5, [0.0749553, 0.339976, 0.00933369, 0.000520989]),
-        (30.0, 0.0, [0.0861808, 0.842768, 0.0614188, 0.00963236]),
-        (60.0, 0.5, [0.173474, 0.214214, 0.00985449, 0.000654019]),
-        (80.0, 0.0, [0.489683, 0.273045, 0.123120, 0.114152]),
-    ];
     // Midpoint rule in γi, n = 256: Euler–Maclaurin error (Δ²/24)|g′(π/2) − g′(−π/2)| with
     // g = A_p cos γ, |g′| ≤ 1 at the ends, i.e. ≤ Δ²/12 = 1.25e-5 absolute; plus the table's
     // 6 significant digits.
     let dg = PI / 256.0;
     let mut worst = 0.0f64;
-    for (td, sa, want) in rows {
+    for (td, sa, want) in PHYSICS_5_4 {
         let a = model(1.55, 0.1, 0.0, sa).albedo(td * DEG);
         for p in 0..4 {
             let err = (a[p].0[0] - want[p]).abs();
@@ -933,20 +909,19 @@ fn widths_agree_with_independent_rough_cylinder_mc() {
     // docs/theory.md §5.6: microfacet MC at η = 1.55, β = 0.08, θi = 0.3, alpha = 0, θ-sd per φ
     // bin, ±2% noise on widths. The model's √v (first order, mixed over h) must agree to 4%.
     let m = model(1.55, 0.08, 0.0, 0.0);
-    let rows = [
-        (0usize, 0.13, 0.112),
-        (0, 1.44, 0.085),
-        (0, 2.49, 0.036),
-        (1, 3.01, 0.0480),
-        (1, 2.49, 0.057),
-        (1, 1.96, 0.073),
-        (2, 0.13, 0.176),
+    // Per lobe p: (φ, MC √v).
+    let rows: [(usize, &[(f64, f64)]); 3] = [
+        (0, &[(0.13, 0.112), (1.44, 0.085), (2.49, 0.036)]),
+        (1, &[(3.01, 0.0480), (2.49, 0.057), (1.96, 0.073)]),
+        (2, &[(0.13, 0.176)]),
     ];
-    for (p, phi, mc) in rows {
-        let got = m.lobe_params(0.3, phi)[p].v.sqrt();
-        assert!(
-            (got / mc - 1.0).abs() < 0.04,
-            "p={p} φ={phi}: √v {got} vs MC {mc}"
-        );
+    for (p, row) in rows {
+        for &(phi, mc) in row {
+            let got = m.lobe_params(0.3, phi)[p].v.sqrt();
+            assert!(
+                (got / mc - 1.0).abs() < 0.04,
+                "p={p} φ={phi}: √v {got} vs MC {mc}"
+            );
+        }
     }
 }
