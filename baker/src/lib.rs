@@ -8,7 +8,6 @@
 
 pub mod bake;
 pub mod cli;
-pub mod fuzz;
 pub mod io;
 pub mod mc;
 pub mod model;

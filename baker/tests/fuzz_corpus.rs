@@ -1,8 +1,11 @@
 //! Replays the saved fuzz corpora (fuzz/corpus/<target>/) and every fixed crash input
 //! (fuzz/regressions/<target>/) through the same functions the cargo-fuzz targets call
-//! (`fiberlut_bake::fuzz`), under stable `cargo test`, so CI exercises them without nightly.
+//! (fuzz/bodies.rs), under stable `cargo test`, so CI exercises them without nightly.
 
 use std::path::Path;
+
+#[path = "../../fuzz/bodies.rs"]
+mod bodies;
 
 fn replay(target: &str, f: fn(&[u8])) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz");
@@ -31,15 +34,15 @@ fn replay(target: &str, f: fn(&[u8])) {
 
 #[test]
 fn flut_corpus() {
-    replay("flut", fiberlut_bake::fuzz::flut);
+    replay("flut", bodies::flut);
 }
 
 #[test]
 fn exr_corpus() {
-    replay("exr", fiberlut_bake::fuzz::exr);
+    replay("exr", bodies::exr);
 }
 
 #[test]
 fn manifest_corpus() {
-    replay("manifest", fiberlut_bake::fuzz::manifest);
+    replay("manifest", bodies::manifest);
 }

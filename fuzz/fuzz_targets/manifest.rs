@@ -1,4 +1,7 @@
-//! Fuzz target: `fiberlut_bake::fuzz::manifest` (docs/reliability.md).
+//! Fuzz target: `bodies::manifest` (fuzz/bodies.rs; docs/reliability.md).
 #![no_main]
 
-libfuzzer_sys::fuzz_target!(|data: &[u8]| fiberlut_bake::fuzz::manifest(data));
+#[path = "../bodies.rs"]
+mod bodies;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| bodies::manifest(data));

@@ -49,11 +49,6 @@ impl AlignedBytes {
         &bytemuck::cast_slice::<u64, u8>(&self.blocks)[..self.len]
     }
 
-    /// Mutable access to the bytes (e.g. to corrupt a copy in a test).
-    pub fn as_bytes_mut(&mut self) -> &mut [u8] {
-        &mut bytemuck::cast_slice_mut::<u64, u8>(&mut self.blocks)[..self.len]
-    }
-
     pub fn len(&self) -> usize {
         self.len
     }

@@ -33,7 +33,7 @@ pub const MAX_NODES: u32 = 1 << 16;
 ///
 /// Every step (xor a byte, multiply by an odd constant mod 2⁶⁴) is a bijection of the state,
 /// so any change confined to one byte always changes the hash.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;
@@ -197,7 +197,7 @@ pub struct Metadata {
 
 /// The fixed header, decoded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Header {
+pub(crate) struct Header {
     pub version: u32,
     /// Number of materials (must equal the metadata's).
     pub material_count: u32,
@@ -211,7 +211,8 @@ pub struct Header {
 
 impl Header {
     /// Serialize to the 80 header bytes (the header hash is computed here).
-    pub fn to_bytes(&self) -> [u8; HEADER_LEN] {
+    #[cfg(feature = "std")]
+    pub fn to_bytes(self) -> [u8; HEADER_LEN] {
         let mut b = [0u8; HEADER_LEN];
         b[0..8].copy_from_slice(&MAGIC);
         b[8..12].copy_from_slice(&self.version.to_le_bytes());

@@ -9,7 +9,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
-use fiberlut::format::{fnv1a64, Header, HEADER_LEN};
+use fiberlut::format::HEADER_LEN;
 use fiberlut::{AlignedBytes, Lut};
 
 struct Counting;
@@ -39,19 +39,6 @@ fn load_peak(b: &AlignedBytes) -> (usize, bool) {
     (PEAK.load(Ordering::SeqCst) - base, ok)
 }
 
-fn rehash(b: &mut [u8]) {
-    // Recompute from raw fields (Header::parse may reject a mutated file).
-    let u64_at = |b: &[u8], o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
-    let (ml, po) = (u64_at(b, 32) as usize, u64_at(b, 40) as usize);
-    let me = (HEADER_LEN + ml).min(b.len());
-    let mh = fnv1a64(&b[HEADER_LEN..me]);
-    let ph = fnv1a64(&b[po.min(b.len())..]);
-    b[56..64].copy_from_slice(&mh.to_le_bytes());
-    b[64..72].copy_from_slice(&ph.to_le_bytes());
-    let hh = fnv1a64(&b[..72]);
-    b[72..80].copy_from_slice(&hh.to_le_bytes());
-}
-
 #[test]
 fn allocation_is_bounded_by_file_size() {
     // One test function only: the counter is global, and tests in one binary run in parallel.
@@ -72,7 +59,7 @@ fn allocation_is_bounded_by_file_size() {
     bld.add_lobe_material(&spec, |p| m.lobes(p.theta_i, p.phi, m.beta))
         .unwrap();
     let small = bld.to_bytes().unwrap();
-    let ml = Header::parse(&small).unwrap().metadata_len as usize;
+    let ml = Header::read(&small).unwrap().metadata_len as usize;
     let mut worst = 0usize;
     for i in HEADER_LEN..HEADER_LEN + ml {
         for v in [0xffu8, 0x80, 0x7f] {
@@ -116,8 +103,7 @@ fn allocation_is_bounded_by_file_size() {
     for (off, v) in [(32usize, 1u64 << 40), (48, 1 << 40), (40, u64::MAX)] {
         let mut b = small.clone();
         b[off..off + 8].copy_from_slice(&v.to_le_bytes());
-        let hh = fnv1a64(&b[..72]);
-        b[72..80].copy_from_slice(&hh.to_le_bytes());
+        rehash_header(&mut b);
         files.push(b);
     }
     let mut worst_absurd = 0usize;

@@ -7,7 +7,7 @@
 mod common;
 
 use common::*;
-use fiberlut::format::{fnv1a64, Header, HEADER_LEN};
+use fiberlut::format::HEADER_LEN;
 use fiberlut::{AlignedBytes, LoadError, Lut, Query};
 
 fn load(bytes: &[u8]) -> Result<(), LoadError> {
@@ -81,7 +81,7 @@ fn truncations_name_the_truncation() {
 #[test]
 fn header_and_metadata_flips_name_their_part() {
     let (_, _, bytes) = small_parts();
-    let h = Header::parse(&bytes).unwrap();
+    let h = Header::read(&bytes).unwrap();
     let md_end = HEADER_LEN + h.metadata_len as usize;
     let mut t = Tally::new("single-bit flips of header, metadata and padding");
     for i in 0..h.payload_offset as usize {
@@ -103,7 +103,7 @@ fn header_and_metadata_flips_name_their_part() {
 #[test]
 fn random_payload_flips_are_caught_by_the_checksum() {
     let (_, _, bytes) = small_parts();
-    let po = Header::parse(&bytes).unwrap().payload_offset as usize;
+    let po = Header::read(&bytes).unwrap().payload_offset as usize;
     let mut rng = Rng(0xf1a9);
     let mut t = Tally::new("random payload flips (1 to 8 bits)");
     for k in 0..4000 {
@@ -119,12 +119,6 @@ fn random_payload_flips_are_caught_by_the_checksum() {
         t.check(&format!("case {k}"), &b, "payload checksum");
     }
     t.finish();
-}
-
-/// Rewrite the header hash after editing header fields.
-fn rehash_header(b: &mut [u8]) {
-    let hh = fnv1a64(&b[..72]);
-    b[72..80].copy_from_slice(&hh.to_le_bytes());
 }
 
 /// Header files with valid checksums: wrong magic, future version, endianness, absurd sizes.

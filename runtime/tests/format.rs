@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use fiberlut::builder::{LobeNode, LutBuilder, MaterialSpec, NodePoint};
-use fiberlut::format::{fnv1a64, Header, HEADER_LEN};
+use fiberlut::format::HEADER_LEN;
 use fiberlut::{AlignedBytes, LoadError, Lobe, LobeMask, Lut, Query, Rgb};
 
 fn small_table() -> Vec<u8> {
@@ -49,7 +49,7 @@ fn round_trip_metadata() {
     assert_eq!(m.table_bytes(), 2 * 3 * 3 * 5 * 2);
     assert!(lut.material("small").is_some() && lut.material("nope").is_none());
     // Arrays are 64-byte aligned in the file.
-    assert_eq!(Header::parse(&bytes).unwrap().payload_offset % 64, 0);
+    assert_eq!(Header::read(&bytes).unwrap().payload_offset % 64, 0);
 }
 
 #[test]
@@ -57,30 +57,30 @@ fn views_are_zero_copy() {
     // The material's values come from the buffer: changing the buffer (and fixing the
     // checksum) changes what eval returns.
     let bytes = small_table();
-    let h = Header::parse(&bytes).unwrap();
-    let mut a = AlignedBytes::copy_from(&bytes);
+    let h = Header::read(&bytes).unwrap();
     let e0 = {
+        let a = AlignedBytes::copy_from(&bytes);
         let lut = Lut::from_bytes(a.as_bytes()).unwrap();
         lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total
     };
     let po = h.payload_offset as usize;
     // Double N_R (f16 at element 0..3 of every record): set the sign-less exponent +1.
-    {
-        let buf = a.as_bytes_mut();
-        for rec in 0..9 {
-            for c in 0..3 {
-                let o = po + (rec * 5 + c) * 2;
-                let v = half::f16::from_le_bytes([buf[o], buf[o + 1]]);
-                let w = half::f16::from_f32(v.to_f32() * 2.0).to_le_bytes();
-                buf[o] = w[0];
-                buf[o + 1] = w[1];
-            }
+    let mut buf = bytes.clone();
+    for rec in 0..9 {
+        for c in 0..3 {
+            let o = po + (rec * 5 + c) * 2;
+            let v = half::f16::from_le_bytes([buf[o], buf[o + 1]]);
+            let w = half::f16::from_f32(v.to_f32() * 2.0).to_le_bytes();
+            buf[o] = w[0];
+            buf[o + 1] = w[1];
         }
-        let ph = fnv1a64(&buf[po..]);
-        let mut h2 = h;
-        h2.payload_hash = ph;
-        buf[..HEADER_LEN].copy_from_slice(&h2.to_bytes());
     }
+    let h2 = Header {
+        payload_hash: fnv1a64(&buf[po..]),
+        ..h
+    };
+    buf[..HEADER_LEN].copy_from_slice(&h2.to_bytes());
+    let a = AlignedBytes::copy_from(&buf);
     let lut = Lut::from_bytes(a.as_bytes()).unwrap();
     let e1 = lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total;
     assert!(e1.mean() > e0.mean() * 1.2, "{e0:?} {e1:?}");
@@ -117,51 +117,13 @@ fn every_bit_flip_fails() {
     }
 }
 
-/// Rewrite the metadata/payload hashes and the header hash so that only validation can
-/// catch a mutation.
-fn rehash(b: &mut [u8]) {
-    let Ok(mut h) = Header::parse_unchecked(b) else {
-        return;
-    };
-    let mo = h.metadata_offset as usize;
-    let me = mo.saturating_add(h.metadata_len as usize).min(b.len());
-    let po = (h.payload_offset as usize).min(b.len());
-    h.metadata_hash = fnv1a64(&b[mo.min(me)..me]);
-    h.payload_hash = fnv1a64(&b[po..]);
-    b[..HEADER_LEN].copy_from_slice(&h.to_bytes());
-}
-
-trait ParseUnchecked {
-    fn parse_unchecked(b: &[u8]) -> Result<Header, ()>;
-}
-
-impl ParseUnchecked for Header {
-    fn parse_unchecked(b: &[u8]) -> Result<Header, ()> {
-        if b.len() < HEADER_LEN {
-            return Err(());
-        }
-        let u32_at = |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
-        let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
-        Ok(Header {
-            version: u32_at(8),
-            material_count: u32_at(20),
-            metadata_offset: u64_at(24),
-            metadata_len: u64_at(32),
-            payload_offset: u64_at(40),
-            payload_len: u64_at(48),
-            metadata_hash: u64_at(56),
-            payload_hash: u64_at(64),
-        })
-    }
-}
-
 #[test]
 fn rehashed_mutations_never_panic() {
     // Hostile files with valid checksums: every metadata byte replaced by several values,
     // and payload values replaced by NaN, ∞, negatives and huge numbers. Each must either
     // load (and then evaluate without panicking) or give a LoadError.
     let bytes = small_table();
-    let h = Header::parse(&bytes).unwrap();
+    let h = Header::read(&bytes).unwrap();
     let (mo, me) = (HEADER_LEN, HEADER_LEN + h.metadata_len as usize);
     let mut loaded = 0;
     let mut rejected = 0;
@@ -207,7 +169,7 @@ fn rehashed_mutations_never_panic() {
 #[test]
 fn bad_values_are_rejected() {
     let bytes = small_table();
-    let h = Header::parse(&bytes).unwrap();
+    let h = Header::read(&bytes).unwrap();
     let po = h.payload_offset as usize;
     for (elem, v, what) in [
         (0usize, f32::NAN, "not finite"),
@@ -228,8 +190,8 @@ fn bad_values_are_rejected() {
 #[test]
 fn misaligned_buffer_is_an_error() {
     let bytes = small_table();
-    let mut buf = AlignedBytes::copy_from(&[vec![0u8], bytes.clone()].concat());
-    let e = Lut::from_bytes(&buf.as_bytes_mut()[1..]).unwrap_err();
+    let buf = AlignedBytes::copy_from(&[vec![0u8], bytes.clone()].concat());
+    let e = Lut::from_bytes(&buf.as_bytes()[1..]).unwrap_err();
     assert!(matches!(e, LoadError::Misaligned { .. }), "{e}");
     assert!(e.to_string().contains("aligned"));
 }

@@ -1,7 +1,10 @@
-//! Bodies of the fuzz targets (fuzz/fuzz_targets/*.rs), shared with the stable corpus
-//! replay test (baker/tests/fuzz_corpus.rs) so that CI exercises every saved input without
-//! nightly. Each function must return normally for *any* input: a panic, an abort or an
-//! allocation over libFuzzer's limit is a finding.
+//! Bodies of the fuzz targets (fuzz/fuzz_targets/*.rs), included by each target and by the
+//! stable corpus replay test (baker/tests/fuzz_corpus.rs) so that CI exercises every saved
+//! input without nightly. Each function must return normally for *any* input: a panic, an
+//! abort or an allocation over libFuzzer's limit is a finding. They use only the public API
+//! of `fiberlut` and `fiberlut-bake`.
+// Each fuzz target calls one of the bodies.
+#![allow(dead_code)]
 
 use fiberlut::{AlignedBytes, Lut, Query};
 
@@ -48,9 +51,9 @@ pub fn flut(data: &[u8]) {
     }
 }
 
-/// EXR import path: [`crate::io::exr::read_exr`] with [`EXR_BUDGET`].
+/// EXR import path: `fiberlut_bake::io::exr::read_exr` with [`EXR_BUDGET`].
 pub fn exr(data: &[u8]) {
-    let _ = crate::io::exr::read_exr(data, EXR_BUDGET);
+    let _ = fiberlut_bake::io::exr::read_exr(data, EXR_BUDGET);
 }
 
 /// Manifest parser and planner (what `fiberlut bake` does before computing anything).
@@ -58,7 +61,7 @@ pub fn manifest(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(m) = crate::bake::manifest::Manifest::parse(text, "fuzz.toml") {
-        let _ = crate::bake::plan::plan(&m, text, "fuzz.toml");
+    if let Ok(m) = fiberlut_bake::bake::manifest::Manifest::parse(text, "fuzz.toml") {
+        let _ = fiberlut_bake::bake::plan::plan(&m, text, "fuzz.toml");
     }
 }
