@@ -1,7 +1,10 @@
 //! `fiberlut bake` end to end, as a user runs it (determinism, cache,
-//! skipping, bad manifests, accuracy, EXR round trip).
+//! skipping, bad manifests, accuracy, EXR round trip), and the texture files it exports.
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+#[path = "io/texture.rs"]
+mod texture;
 
 fn fiberlut(args: &[&str], threads: Option<usize>) -> std::process::Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fiberlut"));

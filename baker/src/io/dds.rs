@@ -12,7 +12,7 @@
 //! and rejects anything else with a named [`TextureError`]; its size limits keep a hostile
 //! header from requesting an oversized allocation.
 
-use super::texture::{check_dims, TexelFormat, Texture, TextureError};
+use super::texture::{check_dims, Container, TexelFormat, Texture, TextureError};
 
 const MAGIC: &[u8; 4] = b"DDS ";
 /// Size of `DDS_HEADER` (excluding the magic) and of its `DDS_PIXELFORMAT`.
@@ -38,20 +38,6 @@ const DDSCAPS_TEXTURE: u32 = 0x1000;
 const DIMENSION_TEXTURE2D: u32 = 3;
 /// DDS_ALPHA_MODE_CUSTOM: the fourth channel is not transparency.
 const ALPHA_MODE_CUSTOM: u32 = 4;
-
-/// The DXGI_FORMAT of a texel format.
-pub fn dxgi_format(f: TexelFormat) -> u32 {
-    match f {
-        TexelFormat::Rgba16F => 10, // DXGI_FORMAT_R16G16B16A16_FLOAT
-        TexelFormat::R16F => 54,    // DXGI_FORMAT_R16_FLOAT
-        TexelFormat::Rgba32F => 2,  // DXGI_FORMAT_R32G32B32A32_FLOAT
-        TexelFormat::R32F => 41,    // DXGI_FORMAT_R32_FLOAT
-    }
-}
-
-fn from_dxgi(v: u32) -> Option<TexelFormat> {
-    TexelFormat::ALL.into_iter().find(|f| dxgi_format(*f) == v)
-}
 
 /// The DDS file of `t`.
 pub fn encode(t: &Texture) -> Vec<u8> {
@@ -82,7 +68,7 @@ pub fn encode(t: &Texture) -> Vec<u8> {
         u32le(0); // dwCaps2 (no cube, no volume), dwCaps3, dwCaps4, dwReserved2
     }
     // DDS_HEADER_DXT10
-    u32le(dxgi_format(t.format));
+    u32le(t.format.code(Container::Dds));
     u32le(DIMENSION_TEXTURE2D);
     u32le(0); // miscFlag
     u32le(t.layers); // arraySize
@@ -142,10 +128,12 @@ pub fn decode(bytes: &[u8]) -> Result<Texture, TextureError> {
     if word(h, 26) != DDSCAPS_TEXTURE || (27..31).any(|i| word(h, i) != 0) {
         return bad("dwCaps is not TEXTURE alone (cube maps and volumes are not written)");
     }
-    let format = from_dxgi(word(h, 31)).ok_or(TextureError::UnsupportedFormat {
-        container: "DDS",
-        code: word(h, 31),
-    })?;
+    let format = TexelFormat::from_code(Container::Dds, word(h, 31)).ok_or(
+        TextureError::UnsupportedFormat {
+            container: "DDS",
+            code: word(h, 31),
+        },
+    )?;
     if word(h, 32) != DIMENSION_TEXTURE2D {
         return bad("the resource dimension is not TEXTURE2D");
     }
@@ -160,25 +148,6 @@ pub fn decode(bytes: &[u8]) -> Result<Texture, TextureError> {
         return bad("dwPitchOrLinearSize is not width × bytes per texel");
     }
     let len = check_dims("DDS", width, height, layers, format)?;
-    let have = (bytes.len() - PREFIX_LEN) as u64;
-    if have < len {
-        return Err(TextureError::Truncated {
-            container: "DDS",
-            need: PREFIX_LEN as u64 + len,
-            have: bytes.len() as u64,
-        });
-    }
-    if have > len {
-        return Err(TextureError::TrailingBytes {
-            container: "DDS",
-            extra: have - len,
-        });
-    }
-    Ok(Texture {
-        format,
-        width,
-        height,
-        layers,
-        data: bytes[PREFIX_LEN..].to_vec(),
-    })
+    let shape = (format, width, height, layers);
+    Texture::from_texels("DDS", shape, bytes, PREFIX_LEN, len)
 }

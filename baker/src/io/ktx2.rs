@@ -13,7 +13,7 @@
 //! The writer's bytes depend only on the texture. The reader accepts only that subset and
 //! checks the DFD against the one the format requires, so an altered descriptor is named.
 
-use super::texture::{check_dims, TexelFormat, Texture, TextureError};
+use super::texture::{check_dims, Container, TexelFormat, Texture, TextureError};
 
 /// The KTX 2.0 file identifier.
 pub const IDENTIFIER: [u8; 12] = [
@@ -25,20 +25,6 @@ const HEADER_LEN: usize = 12 + 9 * 4 + 4 * 4 + 2 * 8;
 const LEVEL_INDEX_LEN: usize = 24;
 const WRITER_KEY: &str = "KTXwriter";
 const WRITER_VALUE: &str = "fiberlut-bake";
-
-/// The VkFormat of a texel format.
-pub fn vk_format(f: TexelFormat) -> u32 {
-    match f {
-        TexelFormat::Rgba16F => 97,  // VK_FORMAT_R16G16B16A16_SFLOAT
-        TexelFormat::R16F => 76,     // VK_FORMAT_R16_SFLOAT
-        TexelFormat::Rgba32F => 109, // VK_FORMAT_R32G32B32A32_SFLOAT
-        TexelFormat::R32F => 100,    // VK_FORMAT_R32_SFLOAT
-    }
-}
-
-fn from_vk(v: u32) -> Option<TexelFormat> {
-    TexelFormat::ALL.into_iter().find(|f| vk_format(*f) == v)
-}
 
 /// The data format descriptor of `f` (including its leading total-size word).
 ///
@@ -109,7 +95,7 @@ pub fn encode(t: &Texture) -> Vec<u8> {
     w.extend_from_slice(&IDENTIFIER);
     let u32le = |w: &mut Vec<u8>, v: u32| w.extend_from_slice(&v.to_le_bytes());
     let u64le = |w: &mut Vec<u8>, v: u64| w.extend_from_slice(&v.to_le_bytes());
-    u32le(&mut w, vk_format(t.format));
+    u32le(&mut w, t.format.code(Container::Ktx2));
     u32le(&mut w, t.format.type_size() as u32);
     u32le(&mut w, t.width);
     u32le(&mut w, t.height);
@@ -154,10 +140,11 @@ pub fn decode(bytes: &[u8]) -> Result<Texture, TextureError> {
         what,
     };
     let code = u32at(12);
-    let format = from_vk(code).ok_or(TextureError::UnsupportedFormat {
-        container: "KTX2",
-        code,
-    })?;
+    let format =
+        TexelFormat::from_code(Container::Ktx2, code).ok_or(TextureError::UnsupportedFormat {
+            container: "KTX2",
+            code,
+        })?;
     if u32at(16) != format.type_size() as u32 {
         return Err(bad("typeSize does not match vkFormat"));
     }
@@ -199,21 +186,6 @@ pub fn decode(bytes: &[u8]) -> Result<Texture, TextureError> {
     if bytes[kvd_off..kvd_off + want_kvd.len()] != want_kvd[..] {
         return Err(bad("the key/value data is not the one written"));
     }
-    let have = (bytes.len() - data_off) as u64;
-    if have < len {
-        return Err(truncated(data_off + len as usize));
-    }
-    if have > len {
-        return Err(TextureError::TrailingBytes {
-            container: "KTX2",
-            extra: have - len,
-        });
-    }
-    Ok(Texture {
-        format,
-        width,
-        height,
-        layers,
-        data: bytes[data_off..].to_vec(),
-    })
+    let shape = (format, width, height, layers);
+    Texture::from_texels("KTX2", shape, bytes, data_off, len)
 }

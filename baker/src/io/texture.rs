@@ -65,6 +65,27 @@ impl TexelFormat {
         TexelFormat::R32F,
     ];
 
+    /// The format's code in container `c`: the DXGI_FORMAT of DDS or the VkFormat of KTX2
+    /// (R16G16B16A16_FLOAT 10 / VK_FORMAT_R16G16B16A16_SFLOAT 97, R16_FLOAT 54 / R16_SFLOAT
+    /// 76, R32G32B32A32_FLOAT 2 / R32G32B32A32_SFLOAT 109, R32_FLOAT 41 / R32_SFLOAT 100).
+    pub fn code(self, c: Container) -> u32 {
+        let (dxgi, vk) = match self {
+            TexelFormat::Rgba16F => (10, 97),
+            TexelFormat::R16F => (54, 76),
+            TexelFormat::Rgba32F => (2, 109),
+            TexelFormat::R32F => (41, 100),
+        };
+        match c {
+            Container::Dds => dxgi,
+            Container::Ktx2 => vk,
+        }
+    }
+
+    /// The format whose code in container `c` is `v`.
+    pub fn from_code(c: Container, v: u32) -> Option<TexelFormat> {
+        TexelFormat::ALL.into_iter().find(|f| f.code(c) == v)
+    }
+
     pub fn channels(self) -> usize {
         match self {
             TexelFormat::R16F | TexelFormat::R32F => 1,
@@ -92,6 +113,40 @@ pub struct Texture {
     pub height: u32,
     pub layers: u32,
     pub data: Vec<u8>,
+}
+
+impl Texture {
+    /// The texture whose texels are `bytes[offset..]`, which must be exactly `len` bytes
+    /// (`bytes.len() ≥ offset`); else the container's `Truncated` or `TrailingBytes` error.
+    pub fn from_texels(
+        container: &'static str,
+        (format, width, height, layers): (TexelFormat, u32, u32, u32),
+        bytes: &[u8],
+        offset: usize,
+        len: u64,
+    ) -> Result<Texture, TextureError> {
+        let have = (bytes.len() - offset) as u64;
+        if have < len {
+            return Err(TextureError::Truncated {
+                container,
+                need: offset as u64 + len,
+                have: bytes.len() as u64,
+            });
+        }
+        if have > len {
+            return Err(TextureError::TrailingBytes {
+                container,
+                extra: have - len,
+            });
+        }
+        Ok(Texture {
+            format,
+            width,
+            height,
+            layers,
+            data: bytes[offset..].to_vec(),
+        })
+    }
 }
 
 /// What is wrong with a texture file or its sidecar.
@@ -680,7 +735,3 @@ pub fn read_textures(sidecar_path: &Path) -> Result<(Sidecar, Vec<Texture>), Tex
     }
     Ok((sidecar, out))
 }
-
-#[cfg(test)]
-#[path = "texture_tests.rs"]
-mod tests;

@@ -201,6 +201,24 @@ fn stop(mut lost: [f64; 3], w: [f64; 3], cause: Cause) -> Outcome {
     }
 }
 
+/// Cross the fiber from the unit-circle point (px, py) along the direction `d` (its
+/// normal-plane components) to the chord's other end at parameter `t` = −2 p·d/|d|² of the
+/// unit direction, i.e. path length t in fiber radii: the weights take the Beer–Lambert
+/// factor exp(−σa t) per channel (σa in 1/radius). Returns the exit point, renormalized onto
+/// the unit circle.
+#[inline(always)]
+fn chord(w: &mut [f64; 3], scene: &Scene, p: (f64, f64), d: (f64, f64), t: f64) -> (f64, f64) {
+    let (px, py) = p;
+    for (x, s) in w.iter_mut().zip(scene.sigma_a) {
+        if s > 0.0 {
+            *x *= libm::exp(-s * t);
+        }
+    }
+    let (nx, ny) = (px + t * d.0, py + t * d.1);
+    let r = 1.0 / (nx * nx + ny * ny).sqrt();
+    (nx * r, ny * r)
+}
+
 #[inline(always)]
 fn add_scaled(acc: &mut [f64; 3], w: &[f64; 3], s: f64) {
     for c in 0..3 {
@@ -328,16 +346,7 @@ pub fn trace_single(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
         if pd >= 0.0 || q < 1e-300 {
             return stop(lost, w, Cause::InconsistentChord);
         }
-        let t = -2.0 * pd / q;
-        for (x, s) in w.iter_mut().zip(scene.sigma_a) {
-            if s > 0.0 {
-                *x *= libm::exp(-s * t);
-            }
-        }
-        let (nx, ny) = (px + t * d.0, py + t * d.1);
-        let r = 1.0 / (nx * nx + ny * ny).sqrt();
-        px = nx * r;
-        py = ny * r;
+        (px, py) = chord(&mut w, scene, (px, py), (d.0, d.1), -2.0 * pd / q);
         p += 1;
     }
 }
@@ -438,16 +447,7 @@ pub fn trace_multiple(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
             return stop(lost, w, Cause::SegmentCap);
         }
         rehits = 0;
-        let t = -2.0 * pd / q;
-        for (x, s) in w.iter_mut().zip(scene.sigma_a) {
-            if s > 0.0 {
-                *x *= libm::exp(-s * t);
-            }
-        }
-        let (nx, ny) = (px + t * d.0, py + t * d.1);
-        let r = 1.0 / (nx * nx + ny * ny).sqrt();
-        px = nx * r;
-        py = ny * r;
+        (px, py) = chord(&mut w, scene, (px, py), (d.0, d.1), -2.0 * pd / q);
         p += 1;
     }
 }

@@ -1,10 +1,12 @@
 //! The texture files read back by independent readers (the `ddsfile` and `ktx2` crates) and
 //! compared texel by texel with the `.flut` array; determinism; our readers' named errors.
 
-use super::*;
 use fiberlut::builder::{AxisSpec, LobeNode, LutBuilder, MaterialSpec, NodePoint};
 use fiberlut::format::Provenance;
+use fiberlut::{AlignedBytes, Lobe, Lut, Material, Representation};
 use fiberlut::{LobeMask, Rgb};
+use fiberlut_bake::io::texture::*;
+use half::f16;
 
 fn shipped(name: &str) -> AlignedBytes {
     let path = format!("{}/../luts/default/{name}.flut", env!("CARGO_MANIFEST_DIR"));
@@ -339,10 +341,10 @@ fn truncated_or_altered_files_are_rejected_with_named_errors() {
         assert!(c.decode(&wide).is_err(), "{c:?}: altered width accepted");
     }
     // KTX2: an altered data format descriptor (colour model → YUV) is named.
-    let mut dfd = super::super::ktx2::encode(&tex.table);
+    let mut dfd = fiberlut_bake::io::ktx2::encode(&tex.table);
     dfd[104 + 12] = 2;
     assert!(matches!(
-        super::super::ktx2::decode(&dfd).unwrap_err(),
+        fiberlut_bake::io::ktx2::decode(&dfd).unwrap_err(),
         TextureError::DfdMismatch { vk_format: 97 }
     ));
     // One altered texel: only the sidecar's hash can tell, and it does.
