@@ -59,7 +59,7 @@ fn allocation_is_bounded_by_file_size() {
     bld.add_lobe_material(&spec, |p| m.lobes(p.theta_i, p.phi, m.beta))
         .unwrap();
     let small = bld.to_bytes().unwrap();
-    let ml = Header::read(&small).unwrap().metadata_len as usize;
+    let ml = field(&small, Field::MetadataLen);
     let mut worst = 0usize;
     for i in HEADER_LEN..HEADER_LEN + ml {
         for v in [0xffu8, 0x80, 0x7f] {

@@ -81,10 +81,9 @@ fn truncations_name_the_truncation() {
 #[test]
 fn header_and_metadata_flips_name_their_part() {
     let (_, _, bytes) = small_parts();
-    let h = Header::read(&bytes).unwrap();
-    let md_end = HEADER_LEN + h.metadata_len as usize;
+    let md_end = HEADER_LEN + field(&bytes, Field::MetadataLen);
     let mut t = Tally::new("single-bit flips of header, metadata and padding");
-    for i in 0..h.payload_offset as usize {
+    for i in 0..field(&bytes, Field::PayloadOffset) {
         let expect = match i {
             0..8 => "bad magic",
             8..HEADER_LEN => "header checksum",
@@ -103,7 +102,7 @@ fn header_and_metadata_flips_name_their_part() {
 #[test]
 fn random_payload_flips_are_caught_by_the_checksum() {
     let (_, _, bytes) = small_parts();
-    let po = Header::read(&bytes).unwrap().payload_offset as usize;
+    let po = field(&bytes, Field::PayloadOffset);
     let mut rng = Rng(0xf1a9);
     let mut t = Tally::new("random payload flips (1 to 8 bits)");
     for k in 0..4000 {

@@ -49,7 +49,7 @@ fn round_trip_metadata() {
     assert_eq!(m.table_bytes(), 2 * 3 * 3 * 5 * 2);
     assert!(lut.material("small").is_some() && lut.material("nope").is_none());
     // Arrays are 64-byte aligned in the file.
-    assert_eq!(Header::read(&bytes).unwrap().payload_offset % 64, 0);
+    assert_eq!(field(&bytes, Field::PayloadOffset) % 64, 0);
 }
 
 #[test]
@@ -57,13 +57,12 @@ fn views_are_zero_copy() {
     // The material's values come from the buffer: changing the buffer (and fixing the
     // checksum) changes what eval returns.
     let bytes = small_table();
-    let h = Header::read(&bytes).unwrap();
     let e0 = {
         let a = AlignedBytes::copy_from(&bytes);
         let lut = Lut::from_bytes(a.as_bytes()).unwrap();
         lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total
     };
-    let po = h.payload_offset as usize;
+    let po = field(&bytes, Field::PayloadOffset);
     // Double N_R (f16 at element 0..3 of every record): set the sign-less exponent +1.
     let mut buf = bytes.clone();
     for rec in 0..9 {
@@ -75,11 +74,9 @@ fn views_are_zero_copy() {
             buf[o + 1] = w[1];
         }
     }
-    let h2 = Header {
-        payload_hash: fnv1a64(&buf[po..]),
-        ..h
-    };
-    buf[..HEADER_LEN].copy_from_slice(&h2.to_bytes());
+    let ph = fnv1a64(&buf[po..]);
+    set_field(&mut buf, Field::PayloadHash, ph);
+    rehash_header(&mut buf);
     let a = AlignedBytes::copy_from(&buf);
     let lut = Lut::from_bytes(a.as_bytes()).unwrap();
     let e1 = lut.materials()[0].eval(&Query::FULL, 0.0, 0.0, 0.0).total;
@@ -123,8 +120,7 @@ fn rehashed_mutations_never_panic() {
     // and payload values replaced by NaN, ∞, negatives and huge numbers. Each must either
     // load (and then evaluate without panicking) or give a LoadError.
     let bytes = small_table();
-    let h = Header::read(&bytes).unwrap();
-    let (mo, me) = (HEADER_LEN, HEADER_LEN + h.metadata_len as usize);
+    let (mo, me) = (HEADER_LEN, HEADER_LEN + field(&bytes, Field::MetadataLen));
     let mut loaded = 0;
     let mut rejected = 0;
     for i in mo..me {
@@ -147,7 +143,7 @@ fn rehashed_mutations_never_panic() {
             }
         }
     }
-    let po = h.payload_offset as usize;
+    let po = field(&bytes, Field::PayloadOffset);
     for i in (po..bytes.len()).step_by(2) {
         for v in [0x7e00u16, 0x7c00, 0xfc00, 0xbc00, 0x7bff, 0x0001] {
             let mut b = bytes.clone();
@@ -169,8 +165,7 @@ fn rehashed_mutations_never_panic() {
 #[test]
 fn bad_values_are_rejected() {
     let bytes = small_table();
-    let h = Header::read(&bytes).unwrap();
-    let po = h.payload_offset as usize;
+    let po = field(&bytes, Field::PayloadOffset);
     for (elem, v, what) in [
         (0usize, f32::NAN, "not finite"),
         (1, -1.0, "negative"),

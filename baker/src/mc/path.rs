@@ -201,6 +201,13 @@ fn stop(mut lost: [f64; 3], w: [f64; 3], cause: Cause) -> Outcome {
     }
 }
 
+/// Where a path at offset h enters: the point (√(1 − h²), −h) on the unit circle and the
+/// direction of travel −ωi.
+#[inline(always)]
+fn entry(scene: &Scene, h: f64) -> ((f64, f64), V3) {
+    (((1.0 - h * h).max(0.0).sqrt(), -h), scene.omega_i.flip())
+}
+
 /// Cross the fiber from the unit-circle point (px, py) along the direction `d` (its
 /// normal-plane components) to the chord's other end at parameter `t` = −2 p·d/|d|² of the
 /// unit direction, i.e. path length t in fiber radii: the weights take the Beer–Lambert
@@ -245,12 +252,8 @@ pub fn trace(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
 /// its *expectation* is exactly the single-scattering Smith loss of docs/theory.md §3.7.
 #[inline]
 pub fn trace_single(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
-    let mut w = [1.0f64; 3];
-    let mut lost = [0.0f64; 3];
-    // Entry point on the unit circle and the direction of travel.
-    let mut px = (1.0 - h * h).max(0.0).sqrt();
-    let mut py = -h;
-    let mut d = scene.omega_i.flip();
+    let (mut w, mut lost) = ([1.0f64; 3], [0.0f64; 3]);
+    let ((mut px, mut py), mut d) = entry(scene, h);
     let mut p: u32 = 0;
     loop {
         // Outward mesonormal n_a = cos a·n + sin a·u (docs/theory.md §3.1).
@@ -373,11 +376,8 @@ const MAX_REHITS: u32 = 3;
 /// `Projection::Macro`, w stays 1 and a path is lost only to the segment or event caps.
 #[inline]
 pub fn trace_multiple(scene: &Scene, h: f64, rng: &mut PathRng) -> Outcome {
-    let mut w = [1.0f64; 3];
-    let mut lost = [0.0f64; 3];
-    let mut px = (1.0 - h * h).max(0.0).sqrt();
-    let mut py = -h;
-    let mut d = scene.omega_i.flip();
+    let (mut w, mut lost) = ([1.0f64; 3], [0.0f64; 3]);
+    let ((mut px, mut py), mut d) = entry(scene, h);
     let mut p: u32 = 0;
     let mut inside = false;
     let mut rehits = 0u32;

@@ -491,24 +491,31 @@ pub fn all_masks() -> impl Iterator<Item = LobeMask> {
 /// Reassemble a `.flut` file from (possibly edited) metadata and payload with valid
 /// lengths and checksums, so that only the loader's validation can reject the edit.
 pub fn rebuild(meta: &fiberlut::format::Metadata, payload: &[u8]) -> Vec<u8> {
-    use fiberlut::format::{ARRAY_ALIGN, FORMAT_VERSION, HEADER_LEN};
+    use fiberlut::format::{ARRAY_ALIGN, ENDIAN_TAG, FORMAT_VERSION, HEADER_LEN, MAGIC};
     let md = postcard::to_allocvec(meta).expect("metadata encodes");
-    let md_end = HEADER_LEN + md.len();
-    let po = md_end.div_ceil(ARRAY_ALIGN) * ARRAY_ALIGN;
-    let h = Header {
-        version: FORMAT_VERSION,
-        material_count: meta.materials.len() as u32,
-        metadata_offset: HEADER_LEN as u64,
-        metadata_len: md.len() as u64,
-        payload_offset: po as u64,
-        payload_len: payload.len() as u64,
-        metadata_hash: fnv1a64(&md),
-        payload_hash: fnv1a64(payload),
-    };
-    let mut out = h.to_bytes().to_vec();
+    let po = (HEADER_LEN + md.len()).div_ceil(ARRAY_ALIGN) * ARRAY_ALIGN;
+    let mut out = MAGIC.to_vec();
+    let count = meta.materials.len() as u32;
+    for v in [FORMAT_VERSION, ENDIAN_TAG, HEADER_LEN as u32, count] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.resize(HEADER_LEN, 0);
+    let lengths = [HEADER_LEN, md.len(), po, payload.len()];
+    for (o, v) in [
+        Field::MetadataOffset,
+        Field::MetadataLen,
+        Field::PayloadOffset,
+        Field::PayloadLen,
+    ]
+    .into_iter()
+    .zip(lengths)
+    {
+        set_field(&mut out, o, v as u64);
+    }
     out.extend_from_slice(&md);
     out.resize(po, 0);
     out.extend_from_slice(payload);
+    rehash(&mut out);
     out
 }
 
@@ -527,64 +534,39 @@ pub fn small_parts() -> (fiberlut::format::Metadata, Vec<u8>, Vec<u8>) {
         .unwrap()
         .metadata()
         .clone();
-    let h = Header::read(&bytes).unwrap();
-    let payload = bytes[h.payload_offset as usize..].to_vec();
+    let payload = bytes[field(&bytes, Field::PayloadOffset)..].to_vec();
     (lut, payload, bytes)
 }
 
-/// The fixed 80-byte header of docs/format.md, read and written at its byte offsets here so
-/// that tests can forge files the library's reader (which accepts only valid headers) must
-/// reject.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Header {
-    pub version: u32,
-    pub material_count: u32,
-    pub metadata_offset: u64,
-    pub metadata_len: u64,
-    pub payload_offset: u64,
-    pub payload_len: u64,
-    pub metadata_hash: u64,
-    pub payload_hash: u64,
+/// The header's u64 fields, in file order from byte 24 (docs/format.md), which tests read
+/// and forge directly: the library's reader accepts only valid headers.
+#[derive(Clone, Copy, Debug)]
+pub enum Field {
+    MetadataOffset,
+    MetadataLen,
+    PayloadOffset,
+    PayloadLen,
+    MetadataHash,
+    PayloadHash,
 }
 
-impl Header {
-    /// The fields of the first 80 bytes, unchecked; `None` for a shorter file.
-    pub fn read(b: &[u8]) -> Option<Header> {
-        if b.len() < fiberlut::format::HEADER_LEN {
-            return None;
-        }
-        let u32_at = |o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
-        let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap());
-        Some(Header {
-            version: u32_at(8),
-            material_count: u32_at(20),
-            metadata_offset: u64_at(24),
-            metadata_len: u64_at(32),
-            payload_offset: u64_at(40),
-            payload_len: u64_at(48),
-            metadata_hash: u64_at(56),
-            payload_hash: u64_at(64),
-        })
+impl Field {
+    /// The field's byte offset in the file.
+    pub fn offset(self) -> usize {
+        24 + 8 * self as usize
     }
+}
 
-    /// The 80 header bytes: magic, fields, endianness tag, header length and header hash.
-    pub fn to_bytes(self) -> [u8; fiberlut::format::HEADER_LEN] {
-        use fiberlut::format::{ENDIAN_TAG, HEADER_LEN, MAGIC};
-        let mut b = [0u8; HEADER_LEN];
-        b[0..8].copy_from_slice(&MAGIC);
-        b[8..12].copy_from_slice(&self.version.to_le_bytes());
-        b[12..16].copy_from_slice(&ENDIAN_TAG.to_le_bytes());
-        b[16..20].copy_from_slice(&(HEADER_LEN as u32).to_le_bytes());
-        b[20..24].copy_from_slice(&self.material_count.to_le_bytes());
-        b[24..32].copy_from_slice(&self.metadata_offset.to_le_bytes());
-        b[32..40].copy_from_slice(&self.metadata_len.to_le_bytes());
-        b[40..48].copy_from_slice(&self.payload_offset.to_le_bytes());
-        b[48..56].copy_from_slice(&self.payload_len.to_le_bytes());
-        b[56..64].copy_from_slice(&self.metadata_hash.to_le_bytes());
-        b[64..72].copy_from_slice(&self.payload_hash.to_le_bytes());
-        rehash_header(&mut b);
-        b
-    }
+/// The u64 header field `f` of the file `b`, as an index.
+pub fn field(b: &[u8], f: Field) -> usize {
+    let o = f.offset();
+    u64::from_le_bytes(b[o..o + 8].try_into().unwrap()) as usize
+}
+
+/// Overwrite the u64 header field `f`.
+pub fn set_field(b: &mut [u8], f: Field, v: u64) {
+    let o = f.offset();
+    b[o..o + 8].copy_from_slice(&v.to_le_bytes());
 }
 
 /// 64-bit FNV-1a of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3), the
@@ -605,13 +587,14 @@ pub fn rehash_header(b: &mut [u8]) {
 /// offsets and lengths, clamped to the file, so that only validation can catch a mutation.
 /// Files shorter than a header are left as they are.
 pub fn rehash(b: &mut [u8]) {
-    let Some(mut h) = Header::read(b) else {
+    if b.len() < fiberlut::format::HEADER_LEN {
         return;
-    };
-    let mo = h.metadata_offset as usize;
-    let me = mo.saturating_add(h.metadata_len as usize).min(b.len());
-    let po = (h.payload_offset as usize).min(b.len());
-    h.metadata_hash = fnv1a64(&b[mo.min(me)..me]);
-    h.payload_hash = fnv1a64(&b[po..]);
-    b[..fiberlut::format::HEADER_LEN].copy_from_slice(&h.to_bytes());
+    }
+    let mo = field(b, Field::MetadataOffset);
+    let me = mo.saturating_add(field(b, Field::MetadataLen)).min(b.len());
+    let po = field(b, Field::PayloadOffset).min(b.len());
+    let (mh, ph) = (fnv1a64(&b[mo.min(me)..me]), fnv1a64(&b[po..]));
+    set_field(b, Field::MetadataHash, mh);
+    set_field(b, Field::PayloadHash, ph);
+    rehash_header(b);
 }
