@@ -491,24 +491,31 @@ pub fn all_masks() -> impl Iterator<Item = LobeMask> {
 /// Reassemble a `.flut` file from (possibly edited) metadata and payload with valid
 /// lengths and checksums, so that only the loader's validation can reject the edit.
 pub fn rebuild(meta: &fiberlut::format::Metadata, payload: &[u8]) -> Vec<u8> {
-    use fiberlut::format::{fnv1a64, Header, ARRAY_ALIGN, FORMAT_VERSION, HEADER_LEN};
+    use fiberlut::format::{ARRAY_ALIGN, ENDIAN_TAG, FORMAT_VERSION, HEADER_LEN, MAGIC};
     let md = postcard::to_allocvec(meta).expect("metadata encodes");
-    let md_end = HEADER_LEN + md.len();
-    let po = md_end.div_ceil(ARRAY_ALIGN) * ARRAY_ALIGN;
-    let h = Header {
-        version: FORMAT_VERSION,
-        material_count: meta.materials.len() as u32,
-        metadata_offset: HEADER_LEN as u64,
-        metadata_len: md.len() as u64,
-        payload_offset: po as u64,
-        payload_len: payload.len() as u64,
-        metadata_hash: fnv1a64(&md),
-        payload_hash: fnv1a64(payload),
-    };
-    let mut out = h.to_bytes().to_vec();
+    let po = (HEADER_LEN + md.len()).div_ceil(ARRAY_ALIGN) * ARRAY_ALIGN;
+    let mut out = MAGIC.to_vec();
+    let count = meta.materials.len() as u32;
+    for v in [FORMAT_VERSION, ENDIAN_TAG, HEADER_LEN as u32, count] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.resize(HEADER_LEN, 0);
+    let lengths = [HEADER_LEN, md.len(), po, payload.len()];
+    for (o, v) in [
+        Field::MetadataOffset,
+        Field::MetadataLen,
+        Field::PayloadOffset,
+        Field::PayloadLen,
+    ]
+    .into_iter()
+    .zip(lengths)
+    {
+        set_field(&mut out, o, v as u64);
+    }
     out.extend_from_slice(&md);
     out.resize(po, 0);
     out.extend_from_slice(payload);
+    rehash(&mut out);
     out
 }
 
@@ -527,7 +534,67 @@ pub fn small_parts() -> (fiberlut::format::Metadata, Vec<u8>, Vec<u8>) {
         .unwrap()
         .metadata()
         .clone();
-    let h = fiberlut::format::Header::parse(&bytes).unwrap();
-    let payload = bytes[h.payload_offset as usize..].to_vec();
+    let payload = bytes[field(&bytes, Field::PayloadOffset)..].to_vec();
     (lut, payload, bytes)
+}
+
+/// The header's u64 fields, in file order from byte 24 (docs/format.md), which tests read
+/// and forge directly: the library's reader accepts only valid headers.
+#[derive(Clone, Copy, Debug)]
+pub enum Field {
+    MetadataOffset,
+    MetadataLen,
+    PayloadOffset,
+    PayloadLen,
+    MetadataHash,
+    PayloadHash,
+}
+
+impl Field {
+    /// The field's byte offset in the file.
+    pub fn offset(self) -> usize {
+        24 + 8 * self as usize
+    }
+}
+
+/// The u64 header field `f` of the file `b`, as an index.
+pub fn field(b: &[u8], f: Field) -> usize {
+    let o = f.offset();
+    u64::from_le_bytes(b[o..o + 8].try_into().unwrap()) as usize
+}
+
+/// Overwrite the u64 header field `f`.
+pub fn set_field(b: &mut [u8], f: Field, v: u64) {
+    let o = f.offset();
+    b[o..o + 8].copy_from_slice(&v.to_le_bytes());
+}
+
+/// 64-bit FNV-1a of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3), the
+/// checksum of docs/format.md.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Rewrite the header hash (bytes 72..80) after editing header fields.
+pub fn rehash_header(b: &mut [u8]) {
+    let hh = fnv1a64(&b[..72]);
+    b[72..80].copy_from_slice(&hh.to_le_bytes());
+}
+
+/// Rewrite the metadata, payload and header hashes from the header's own (possibly edited)
+/// offsets and lengths, clamped to the file, so that only validation can catch a mutation.
+/// Files shorter than a header are left as they are.
+pub fn rehash(b: &mut [u8]) {
+    if b.len() < fiberlut::format::HEADER_LEN {
+        return;
+    }
+    let mo = field(b, Field::MetadataOffset);
+    let me = mo.saturating_add(field(b, Field::MetadataLen)).min(b.len());
+    let po = field(b, Field::PayloadOffset).min(b.len());
+    let (mh, ph) = (fnv1a64(&b[mo.min(me)..me]), fnv1a64(&b[po..]));
+    set_field(b, Field::MetadataHash, mh);
+    set_field(b, Field::PayloadHash, ph);
+    rehash_header(b);
 }
