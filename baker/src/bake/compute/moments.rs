@@ -89,10 +89,14 @@ pub fn lobe_form<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::deon14::Deon14;
+    use crate::model::tests::assert_albedo_close;
     use crate::model::{LobeValue, Scattering};
+    use crate::physics::quadrature::GaussLegendre;
     use crate::FiberParams;
     use fiberlut::longitudinal::mc;
     use fiberlut::Angles;
+    use std::f64::consts::PI;
 
     /// A model that is exactly N_p(φ)·M_c(θo | θc_p(θi, φ), v_p(θi, φ)).
     struct Synthetic(FiberParams);
@@ -152,6 +156,43 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// deon14's closed-form albedo against the quadrature of this module's θo moments.
+    #[test]
+    fn albedo_override_matches_integrate_albedo() {
+        // Quadrature of eval against the override: per φ node, the θo-integral of S cos θo by
+        // adaptive Gauss–Kronrod (which resolves the R lobe even where √v_R → 0 near φ = π), then
+        // Gauss–Legendre panels over φ ∈ [0, π], doubled for φ < 0.
+        let m = Deon14::new(FiberParams {
+            beta: 0.3,
+            sigma_a: Rgb::new(0.2, 0.5, 1.0),
+            ..FiberParams::default()
+        })
+        .unwrap();
+        let gl = GaussLegendre::new(8);
+        for &ti in &[0.2, 0.9] {
+            let mut q = [Rgb::<f64>::zero(); 4];
+            let panels = 48;
+            for k in 0..panels {
+                let (a, b) = (
+                    PI * k as f64 / panels as f64,
+                    PI * (k + 1) as f64 / panels as f64,
+                );
+                for (phi, w) in gl.mapped(a, b) {
+                    let mo = lobe_moments(&m, ti, phi);
+                    for p in 0..4 {
+                        q[p] += mo[p].n * (2.0 * w);
+                    }
+                }
+            }
+            let ex = m.albedo(ti);
+            let worst = (0..12)
+                .map(|i| (q[i / 3].0[i % 3] - ex[i / 3].0[i % 3]).abs())
+                .fold(0.0, f64::max);
+            println!("quadrature of eval vs override at θi={ti}: max abs diff {worst:.2e}");
+            assert_albedo_close(&q, &ex, |_| 2e-4, &format!("θi={ti}"));
         }
     }
 }

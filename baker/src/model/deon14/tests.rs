@@ -446,42 +446,6 @@ fn albedo_override_matches_phi_quadrature_of_n() {
     }
 }
 
-#[test]
-fn albedo_override_matches_integrate_albedo() {
-    // Quadrature of eval against the override: per φ node, the θo-integral of S cos θo by
-    // adaptive Gauss–Kronrod (which resolves the R lobe even where √v_R → 0 near φ = π), then
-    // Gauss–Legendre panels over φ ∈ [0, π], doubled for φ < 0.
-    let m = Deon14::new(FiberParams {
-        beta: 0.3,
-        sigma_a: Rgb::new(0.2, 0.5, 1.0),
-        ..FiberParams::default()
-    })
-    .unwrap();
-    let gl = GaussLegendre::new(8);
-    for &ti in &[0.2, 0.9] {
-        let mut q = [Rgb::<f64>::zero(); 4];
-        let panels = 48;
-        for k in 0..panels {
-            let (a, b) = (
-                PI * k as f64 / panels as f64,
-                PI * (k + 1) as f64 / panels as f64,
-            );
-            for (phi, w) in gl.mapped(a, b) {
-                let mo = crate::bake::compute::moments::lobe_moments(&m, ti, phi);
-                for p in 0..4 {
-                    q[p] += mo[p].n * (2.0 * w);
-                }
-            }
-        }
-        let ex = m.albedo(ti);
-        let worst = (0..12)
-            .map(|i| (q[i / 3].0[i % 3] - ex[i / 3].0[i % 3]).abs())
-            .fold(0.0, f64::max);
-        println!("quadrature of eval vs override at θi={ti}: max abs diff {worst:.2e}");
-        assert_albedo_close(&q, &ex, |_| 2e-4, &format!("θi={ti}"));
-    }
-}
-
 /// Measured error of N_p, θcone_p and v_p against a 4096-node reference, per node count.
 /// Run: cargo test -p fiberlut-bake --lib model::deon14::tests::measure_node_error -- --ignored --nocapture
 #[test]
