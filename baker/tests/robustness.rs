@@ -373,50 +373,64 @@ fn killed_bakes_leave_no_partial_file_and_rerun_cleanly() {
 
     let mut kills = 0;
     for (signal, frac) in [("KILL", 0.3), ("INT", 0.5), ("KILL", 0.8)] {
-        let d = scratch(&format!("kill-{signal}-{}", (frac * 10.0) as u32));
-        std::fs::write(d.join("m.toml"), SLOW).unwrap();
-        let mut child = bin()
-            .args(["bake", d.join("m.toml").to_str().unwrap()])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(full.mul_f64(frac).max(Duration::from_millis(50)));
-        let status = Command::new("kill")
-            .args([&format!("-{signal}"), &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(status.success());
-        let st = child.wait().unwrap();
-        if !st.success() {
-            kills += 1;
+        // A bake that finishes before the signal (the machine's load changes between runs)
+        // is checked like the others and tried again with half the delay, up to four times.
+        let mut delay = full.mul_f64(frac);
+        for _ in 0..4 {
+            if kill_once(signal, frac, delay, &want) {
+                kills += 1;
+                break;
+            }
+            delay /= 2;
         }
-        // Every output-named file present is complete: byte-identical to the clean bake's.
-        let out = d.join("out");
-        for (name, bytes) in outputs(&out) {
-            let w = want.iter().find(|w| w.0 == name);
-            assert!(
-                w.is_some_and(|w| w.1 == bytes),
-                "{signal} at {frac}: partial or unexpected file {name}"
-            );
-        }
-        // Left-over temporaries (possible after SIGKILL) never carry an output name, and
-        // the rerun removes them.
-        for t in temps(&out) {
-            assert!(t.starts_with('.'), "{t}");
-        }
-        let re = run(&["bake", d.join("m.toml").to_str().unwrap()]);
-        assert!(
-            re.status.success(),
-            "{}",
-            String::from_utf8_lossy(&re.stderr)
-        );
-        assert_eq!(outputs(&out), want, "{signal} at {frac}: rerun differs");
-        assert!(temps(&out).is_empty(), "{:?}", temps(&out));
-        std::fs::remove_dir_all(&d).ok();
     }
     assert!(kills >= 2, "only {kills} of 3 bakes were interrupted");
     std::fs::remove_dir_all(&clean).ok();
+}
+
+/// Bake SLOW in a fresh folder, send `signal` after `delay`, and check that every output
+/// present is complete and that a rerun reproduces `want` without temporaries. Returns
+/// whether the signal interrupted the bake.
+fn kill_once(signal: &str, frac: f64, delay: Duration, want: &[(String, Vec<u8>)]) -> bool {
+    let d = scratch(&format!("kill-{signal}-{}", (frac * 10.0) as u32));
+    std::fs::write(d.join("m.toml"), SLOW).unwrap();
+    let mut child = bin()
+        .args(["bake", d.join("m.toml").to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(delay.max(Duration::from_millis(50)));
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let interrupted = !child.wait().unwrap().success();
+    // Every output-named file present is complete: byte-identical to the clean bake's.
+    let out = d.join("out");
+    for (name, bytes) in outputs(&out) {
+        let w = want.iter().find(|w| w.0 == name);
+        assert!(
+            w.is_some_and(|w| w.1 == bytes),
+            "{signal} at {frac}: partial or unexpected file {name}"
+        );
+    }
+    // Left-over temporaries (possible after SIGKILL) never carry an output name, and
+    // the rerun removes them.
+    for t in temps(&out) {
+        assert!(t.starts_with('.'), "{t}");
+    }
+    let re = run(&["bake", d.join("m.toml").to_str().unwrap()]);
+    assert!(
+        re.status.success(),
+        "{}",
+        String::from_utf8_lossy(&re.stderr)
+    );
+    assert_eq!(outputs(&out), want, "{signal} at {frac}: rerun differs");
+    assert!(temps(&out).is_empty(), "{:?}", temps(&out));
+    std::fs::remove_dir_all(&d).ok();
+    interrupted
 }
 
 #[test]
