@@ -55,7 +55,7 @@ use fiberlut::Rgb;
 
 use crate::model::baseline::ModelError;
 use crate::model::far_field::{
-    graded_albedo_at, phi_lobes, smooth_azimuthal, Longitudinal, NearField, NearFieldBase,
+    graded_albedo_at, phi_lobes, Longitudinal, NearField, NearFieldBase, SmoothTerms,
 };
 use crate::model::LobeAlbedo;
 use crate::physics::azimuthal::trimmed_logistic;
@@ -179,12 +179,15 @@ impl NearField for Chiang16 {
         })
     }
 
-    /// A_p(h) N_p(φ − Φ_p(h)) with the camera-side entry at θi; the residual is uniform in φ.
-    fn azimuthal(&self, h: f64, theta_i: f64, _theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
-        let s = self.base.width;
-        smooth_azimuthal(&self.base.params, h, theta_i, phi, |x| {
-            trimmed_logistic(x, s)
-        })
+    /// The smooth fiber entered on the camera side at θi (a_p does not read θo).
+    fn offset_terms(&self, h: f64, theta_i: f64, _theta_o: f64) -> SmoothTerms {
+        SmoothTerms::new(&self.base.params, h, theta_i)
+    }
+
+    /// A_p(h) ℓ(φ − Φ_p(h); s) with the trimmed logistic of scale s; the residual is uniform
+    /// in φ.
+    fn azimuthal_at(&self, t: &SmoothTerms, phi: f64) -> [Rgb<f64>; 4] {
+        t.azimuthal(phi, |x| trimmed_logistic(x, self.base.width))
     }
 
     const AZIMUTHAL_READS_THETA_O: bool = false;

@@ -37,10 +37,10 @@ use fiberlut::Rgb;
 use crate::model::baseline::ModelError;
 use crate::model::chiang16::{logistic_scale, tilted_cone};
 use crate::model::far_field::{
-    graded_albedo_at, phi_lobes, smooth_azimuthal, Longitudinal, NearField, NearFieldBase,
+    graded_albedo_at, phi_lobes, Longitudinal, NearField, NearFieldBase, SmoothTerms,
 };
 use crate::model::LobeAlbedo;
-use crate::physics::azimuthal::wrapped_gaussian;
+use crate::physics::azimuthal::WrappedGaussian;
 use crate::physics::geometry::Entry;
 
 /// Minimum γ panels of the far-field h-rule (see [`Deon11::new`]).
@@ -56,6 +56,8 @@ pub fn azimuthal_width(beta_n: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct Deon11 {
     pub(crate) base: NearFieldBase,
+    /// D of width σ_N = [`NearFieldBase::width`].
+    kernel: WrappedGaussian,
 }
 
 impl Deon11 {
@@ -69,7 +71,8 @@ impl Deon11 {
     /// M_p(θo) A_p(h; θd) D(φ − Φ_p(h; θd)) per lobe, so that S = ½∫₋₁¹ (it) dh.
     pub fn new(params: FiberParams) -> Result<Deon11, ModelError> {
         let base = NearFieldBase::far_field(params, azimuthal_width, MIN_PANELS)?;
-        Ok(Deon11 { base })
+        let kernel = WrappedGaussian::new(base.width);
+        Ok(Deon11 { base, kernel })
     }
 }
 
@@ -89,9 +92,13 @@ impl NearField for Deon11 {
     }
 
     /// The smooth-fiber quantities at offset h and the difference angle θd = (θo − θi)/2.
-    fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
-        let (b, theta_d) = (&self.base, 0.5 * (theta_o - theta_i));
-        smooth_azimuthal(&b.params, h, theta_d, phi, |x| wrapped_gaussian(x, b.width))
+    fn offset_terms(&self, h: f64, theta_i: f64, theta_o: f64) -> SmoothTerms {
+        SmoothTerms::new(&self.base.params, h, 0.5 * (theta_o - theta_i))
+    }
+
+    /// A_p(h; θd) D(φ − Φ_p(h; θd)) with D the wrapped Gaussian of width σ_N.
+    fn azimuthal_at(&self, t: &SmoothTerms, phi: f64) -> [Rgb<f64>; 4] {
+        t.azimuthal(phi, |x| self.kernel.eval(x))
     }
 
     const AZIMUTHAL_READS_THETA_O: bool = true;

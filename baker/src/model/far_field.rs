@@ -12,14 +12,19 @@
 //! h-integration of per-h albedos, and the reuse of one h-integral along a θo row live here,
 //! once.
 
+use core::cell::RefCell;
 use core::f64::consts::PI;
+use std::collections::HashMap;
+use std::rc::Rc;
 
 use fiberlut::longitudinal::V_MIN;
 use fiberlut::{wrap_angle, Angles, Rgb};
 
 use crate::model::baseline::{integrate_sphere, validate, LobeShape, ModelError, OffsetRule};
 use crate::model::chiang16::{longitudinal_variances, tilted_cone};
-use crate::model::{pointwise_row, FiberModel, LobeAlbedo, LobeValue, Scattering};
+use crate::model::{
+    pointwise_row, FiberModel, LobeAlbedo, LobeValue, PointwiseThetaI, Scattering, ThetaIRow,
+};
 use crate::physics::attenuation::attenuations;
 use crate::physics::geometry::Entry;
 use crate::FiberParams;
@@ -95,8 +100,16 @@ pub trait NearField: Send + Sync {
     fn base(&self) -> &NearFieldBase;
     /// The h-independent longitudinal factor of every lobe at (θi, θo).
     fn longitudinal(&self, theta_i: f64, theta_o: f64) -> Longitudinal;
+    /// The φ-independent factors of a_p at offset h and (θi, θo): the attenuations A_p(h) and
+    /// the exit azimuths Φ_p(h) of the smooth fiber the model enters.
+    fn offset_terms(&self, h: f64, theta_i: f64, theta_o: f64) -> SmoothTerms;
+    /// The azimuthal factor a_p at φ from the factors `t` of [`NearField::offset_terms`], RGB,
+    /// per radian of φ.
+    fn azimuthal_at(&self, t: &SmoothTerms, phi: f64) -> [Rgb<f64>; 4];
     /// The azimuthal factor a_p(h; θi, θo, φ) of every lobe, RGB, per radian of φ.
-    fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4];
+    fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
+        self.azimuthal_at(&self.offset_terms(h, theta_i, theta_o), phi)
+    }
     /// Whether [`NearField::azimuthal`] reads θo. When it does not, one h-integral serves
     /// every θo of a (θi, φ) row ([`FarFieldRow`]).
     const AZIMUTHAL_READS_THETA_O: bool;
@@ -138,6 +151,15 @@ impl<M: NearField> FiberModel for M {
         }
     }
 
+    /// The far field computes [`NearField::offset_terms`] once per (θo, h node) of the θi row
+    /// and reuses them for every φ.
+    fn theta_i_row<'a>(&'a self, theta_i: f64) -> Box<dyn ThetaIRow + 'a> {
+        match self.base().h {
+            Some(_) => Box::new(PointwiseThetaI::new(self, theta_i)),
+            None => Box::new(FarFieldThetaI::new(self, theta_i)),
+        }
+    }
+
     /// Near field: [`NearField::albedo_at`]. Far field: [`far_field_albedo`].
     fn albedo(&self, theta_i: f64) -> LobeAlbedo {
         match self.base().h {
@@ -147,26 +169,38 @@ impl<M: NearField> FiberModel for M {
     }
 }
 
-/// The azimuthal factor of the smooth fiber entered at offset `h` with longitudinal angle
-/// `theta` ([`Entry::new`]): a_p = A_p(h) D(φ − Φ_p(h)) for p < 3, with the detector
-/// `detector(Δφ)` per radian, and A_3(h)/(2π) for the residual, uniform in φ; the
-/// attenuations A_p of [`attenuations`] with the σa of `params`. RGB, per radian of φ.
-pub fn smooth_azimuthal(
-    params: &FiberParams,
-    h: f64,
-    theta: f64,
-    phi: f64,
-    detector: impl Fn(f64) -> f64,
-) -> [Rgb<f64>; 4] {
-    let e = Entry::new(h, params.eta, theta);
-    let ap = attenuations(&e, params.eta, params.sigma_a);
-    core::array::from_fn(|p| {
-        if p < 3 {
-            ap[p] * detector(phi - e.phi(p as u32))
-        } else {
-            ap[3] * (1.0 / (2.0 * PI))
+/// The φ-independent factors of the azimuthal factor a_p of the smooth fiber entered at one
+/// offset h with longitudinal angle θ ([`SmoothTerms::azimuthal`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothTerms {
+    /// A_p(h) of [`attenuations`], RGB, [R, TT, TRT, res].
+    pub a: [Rgb<f64>; 4],
+    /// Φ_p(h) of R, TT, TRT ([`Entry::phi`]), radians, not wrapped.
+    pub phi: [f64; 3],
+}
+
+impl SmoothTerms {
+    /// The factors of the smooth fiber entered at offset `h` with longitudinal angle `theta`
+    /// ([`Entry::new`]), with the η and σa of `params`.
+    pub fn new(params: &FiberParams, h: f64, theta: f64) -> SmoothTerms {
+        let e = Entry::new(h, params.eta, theta);
+        SmoothTerms {
+            a: attenuations(&e, params.eta, params.sigma_a),
+            phi: [0, 1, 2].map(|p| e.phi(p)),
         }
-    })
+    }
+
+    /// a_p = A_p D(φ − Φ_p) for p < 3 with the detector `detector(Δφ)` per radian, and
+    /// A_3/(2π) for the residual; RGB, per radian of φ.
+    pub fn azimuthal(&self, phi: f64, detector: impl Fn(f64) -> f64) -> [Rgb<f64>; 4] {
+        core::array::from_fn(|p| {
+            if p < 3 {
+                self.a[p] * detector(phi - self.phi[p])
+            } else {
+                self.a[3] * (1.0 / (2.0 * PI))
+            }
+        })
+    }
 }
 
 /// The φ-lobes of R, TT and TRT for [`graded_albedo_at`]: centred on Φ_p(h) of `e`, of
@@ -204,9 +238,16 @@ pub fn average_azimuthal<M: NearField>(
     theta_o: f64,
     phi: f64,
 ) -> [Rgb<f64>; 4] {
+    h_sum(rule, |k| {
+        model.azimuthal(rule.nodes[k].0, theta_i, theta_o, phi)
+    })
+}
+
+/// Σ_k w_k a(k) over the nodes (h_k, w_k) of `rule`, in node order.
+fn h_sum(rule: &OffsetRule, a: impl Fn(usize) -> [Rgb<f64>; 4]) -> [Rgb<f64>; 4] {
     let mut n = [Rgb::zero(); 4];
-    for &(h, w) in &rule.nodes {
-        for (acc, x) in n.iter_mut().zip(model.azimuthal(h, theta_i, theta_o, phi)) {
+    for (k, &(_, w)) in rule.nodes.iter().enumerate() {
+        for (acc, x) in n.iter_mut().zip(a(k)) {
             *acc += x * w;
         }
     }
@@ -293,6 +334,68 @@ impl<'a, M: NearField> FarFieldRow<'a, M> {
             average_azimuthal(self.model, self.rule, self.theta_i, theta_o, self.phi)
         });
         pack(self.model.longitudinal(self.theta_i, theta_o), n)
+    }
+}
+
+/// The far field's θo rows of one θi: [`NearField::offset_terms`] at every h node of the rule
+/// is computed once per θo (once for the whole row where a_p does not read θo) and reused for
+/// every φ; a row's S̄_p = M_p · Σ_k w_k a_p(h_k) is [`FarFieldRow::eval`]'s, with the same
+/// operations in the same order.
+pub struct FarFieldThetaI<'a, M: NearField> {
+    model: &'a M,
+    theta_i: f64,
+    /// The factors at every h node, keyed by the bits of θo (0.0 where a_p does not read θo).
+    terms: RefCell<HashMap<u64, Rc<[SmoothTerms]>>>,
+}
+
+impl<'a, M: NearField> FarFieldThetaI<'a, M> {
+    /// The θi row of `model`'s far field, by its rule [`NearFieldBase::rule`].
+    pub fn new(model: &'a M, theta_i: f64) -> Self {
+        FarFieldThetaI {
+            model,
+            theta_i,
+            terms: RefCell::new(HashMap::new()),
+        }
+    }
+
+    /// The factors at every h node of the rule at θo, computed on first use.
+    fn terms_at(&self, theta_o: f64) -> Rc<[SmoothTerms]> {
+        let theta_o = if M::AZIMUTHAL_READS_THETA_O {
+            theta_o
+        } else {
+            0.0
+        };
+        let mut cache = self.terms.borrow_mut();
+        let rule = &self.model.base().rule;
+        cache
+            .entry(theta_o.to_bits())
+            .or_insert_with(|| {
+                rule.nodes
+                    .iter()
+                    .map(|&(h, _)| self.model.offset_terms(h, self.theta_i, theta_o))
+                    .collect()
+            })
+            .clone()
+    }
+
+    /// ā_p = Σ_k w_k a_p(h_k) at (θo, φ).
+    fn average(&self, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
+        let t = self.terms_at(theta_o);
+        h_sum(&self.model.base().rule, |k| {
+            self.model.azimuthal_at(&t[k], phi)
+        })
+    }
+}
+
+impl<M: NearField> ThetaIRow for FarFieldThetaI<'_, M> {
+    fn theta_o_row(&self, phi: f64) -> Box<dyn Fn(f64) -> Scattering + '_> {
+        let lon = move |theta_o| self.model.longitudinal(self.theta_i, theta_o);
+        if M::AZIMUTHAL_READS_THETA_O {
+            Box::new(move |theta_o| pack(lon(theta_o), self.average(theta_o, phi)))
+        } else {
+            let n = self.average(0.0, phi);
+            Box::new(move |theta_o| pack(lon(theta_o), n))
+        }
     }
 }
 
@@ -392,6 +495,31 @@ pub(crate) mod tests {
                         "β_n={bn}: {u} vs {v}"
                     );
                     assert!((u - z).abs() <= 1e-12 * z.abs() + 1e-15);
+                }
+            }
+        }
+    }
+
+    /// The θi rows, which share the offset terms across φ, equal the pointwise far field
+    /// exactly (tilt, absorption, every lobe).
+    #[test]
+    fn theta_i_row_is_eval_bit_for_bit() {
+        let mut p = params(0.3, 0.4);
+        p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
+        p.alpha = 2f64.to_radians();
+        let models: [Box<dyn FiberModel>; 2] = [
+            Box::new(Chiang16::new(p).unwrap()),
+            Box::new(Deon11::new(p).unwrap()),
+        ];
+        for m in &models {
+            for &ti in &[-1.2, 0.0, 0.7] {
+                let rows = m.theta_i_row(ti);
+                for &phi in &[0.0, 1.1, 3.0] {
+                    let row = rows.theta_o_row(phi);
+                    for &to in &[-1.5, -0.2, 0.0, 0.9, 0.7, -0.2] {
+                        let a = Angles::new(ti, to, phi).unwrap();
+                        assert_eq!(row(to), m.eval(&a), "{} θi={ti} φ={phi} θo={to}", m.name());
+                    }
                 }
             }
         }

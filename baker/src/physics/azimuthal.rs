@@ -10,29 +10,66 @@ use fiberlut::wrap_angle;
 /// exceed 1e-17 of the peak; for wider σ, the equivalent Fourier (theta-function) series
 /// (1/2π)(1 + 2 Σ_n e^{−n²σ²/2} cos nφ), which converges fast there (docs/theory.md §4.5).
 pub fn wrapped_gaussian(phi: f64, sigma: f64) -> f64 {
-    let x = wrap_angle(phi);
-    if sigma < 1.5 {
-        // Images beyond |x − 2πk| > 8.9σ contribute < e^{−39.6} relative.
-        let kmax = ((8.9 * sigma + PI) / (2.0 * PI)).ceil() as i32;
-        let norm = 1.0 / (sigma * (2.0 * PI).sqrt());
-        let mut s = 0.0;
-        for k in -kmax..=kmax {
-            let d = x - 2.0 * PI * k as f64;
-            s += (-0.5 * d * d / (sigma * sigma)).exp();
+    WrappedGaussian::new(sigma).eval(phi)
+}
+
+/// [`wrapped_gaussian`] of one width σ (radians), with what depends on σ alone computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WrappedGaussian {
+    sigma: f64,
+    /// Images −kmax..=kmax of the image sum (σ < 1.5).
+    kmax: i32,
+    /// 1/(σ√(2π)).
+    norm: f64,
+    /// σ².
+    sigma2: f64,
+}
+
+impl WrappedGaussian {
+    pub fn new(sigma: f64) -> WrappedGaussian {
+        WrappedGaussian {
+            sigma,
+            // Images beyond |x − 2πk| > 8.9σ contribute < e^{−39.6} relative.
+            kmax: ((8.9 * sigma + PI) / (2.0 * PI)).ceil() as i32,
+            norm: 1.0 / (sigma * (2.0 * PI).sqrt()),
+            sigma2: sigma * sigma,
         }
-        s * norm
-    } else {
-        let mut s = 1.0;
-        let mut n = 1.0;
-        loop {
-            let t = (-0.5 * n * n * sigma * sigma).exp();
-            if t < 1e-18 {
-                break;
+    }
+
+    /// D(φ; σ), per radian.
+    pub fn eval(&self, phi: f64) -> f64 {
+        let (x, sigma) = (wrap_angle(phi), self.sigma);
+        if sigma < 1.5 {
+            // The exponent −(x − 2πk)²/2σ² of image k.
+            let arg = |k: i32| {
+                let d = x - 2.0 * PI * k as f64;
+                -0.5 * d * d / self.sigma2
+            };
+            let (a0, c) = (arg(0), arg(0).exp());
+            // Where every other image is below e^{−45} of a normal k = 0 term c, the (at most
+            // 6) of them sum to less than half an ulp of c, so the image sum rounds to c
+            // exactly.
+            if c >= f64::MIN_POSITIVE && (1..=self.kmax).all(|k| arg(k).max(arg(-k)) < a0 - 45.0) {
+                return c * self.norm;
             }
-            s += 2.0 * t * (n * x).cos();
-            n += 1.0;
+            let mut s = 0.0;
+            for k in -self.kmax..=self.kmax {
+                s += if k == 0 { c } else { arg(k).exp() };
+            }
+            s * self.norm
+        } else {
+            let mut s = 1.0;
+            let mut n = 1.0;
+            loop {
+                let t = (-0.5 * n * n * sigma * sigma).exp();
+                if t < 1e-18 {
+                    break;
+                }
+                s += 2.0 * t * (n * x).cos();
+                n += 1.0;
+            }
+            s / (2.0 * PI)
         }
-        s / (2.0 * PI)
     }
 }
 
@@ -75,6 +112,26 @@ pub fn sample_trimmed_logistic(xi: f64, s: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The nearest-image shortcut returns exactly the full image sum Σ_k e^{−(x−2πk)²/2σ²}
+    /// (k = −kmax..=kmax, in that order) times 1/(σ√(2π)).
+    #[test]
+    fn nearest_image_is_the_image_sum_bit_for_bit() {
+        for &sigma in &[1e-3, 0.05, 0.2126, 0.35, 0.7, 1.2, 1.499] {
+            let kmax = ((8.9 * sigma + PI) / (2.0 * PI)).ceil() as i32;
+            for i in 0..=4000 {
+                let x = -PI + 2.0 * PI * i as f64 / 4000.0;
+                let mut s = 0.0;
+                for k in -kmax..=kmax {
+                    let d = x - 2.0 * PI * k as f64;
+                    s += (-0.5 * d * d / (sigma * sigma)).exp();
+                }
+                let want = s * (1.0 / (sigma * (2.0 * PI).sqrt()));
+                let got = wrapped_gaussian(x, sigma);
+                assert_eq!(got.to_bits(), want.to_bits(), "σ={sigma} x={x}");
+            }
+        }
+    }
 
     fn integrate(f: impl Fn(f64) -> f64) -> f64 {
         let n = 200_000;

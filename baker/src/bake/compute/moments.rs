@@ -8,7 +8,7 @@
 use fiberlut::longitudinal::fit_moments;
 use fiberlut::Rgb;
 
-use crate::model::{FiberModel, LobeParams};
+use crate::model::{FiberModel, LobeParams, Scattering};
 use crate::physics::quadrature::adaptive_gk15;
 
 /// One lobe's marginal and moments at one (θi, φ).
@@ -25,8 +25,12 @@ pub struct LobeMoments {
 /// Marginal and sin-moments of every lobe of `model` at (θi, φ), by adaptive Gauss–Kronrod
 /// quadrature over θo ∈ [−π/2, π/2] (64 initial panels, relative tolerance 1e-9).
 pub fn lobe_moments<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [LobeMoments; 4] {
+    row_moments(&*model.theta_o_row(theta_i, phi), theta_i)
+}
+
+/// [`lobe_moments`] of the θo row `row` = S(θi, ·, φ).
+fn row_moments(row: &dyn Fn(f64) -> Scattering, theta_i: f64) -> [LobeMoments; 4] {
     let h = core::f64::consts::FRAC_PI_2;
-    let row = model.theta_o_row(theta_i, phi);
     // Per lobe: 3 channels of N, then the mean-weighted sin and sin² moments.
     let v = adaptive_gk15::<20>(
         |theta_o| {
@@ -84,6 +88,23 @@ pub fn lobe_form<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [
     model
         .lobe_params(theta_i, phi)
         .unwrap_or_else(|| lobe_moments(model, theta_i, phi).map(|m| fit(&m)))
+}
+
+/// [`lobe_form`] at every φ of `phis` at one θi, through the model's
+/// [`FiberModel::theta_i_row`] (which may share work across the φ).
+pub fn lobe_form_row<M: FiberModel + ?Sized>(
+    model: &M,
+    theta_i: f64,
+    phis: &[f64],
+) -> Vec<[LobeParams; 4]> {
+    let rows = model.theta_i_row(theta_i);
+    phis.iter()
+        .map(|&phi| {
+            model
+                .lobe_params(theta_i, phi)
+                .unwrap_or_else(|| row_moments(&*rows.theta_o_row(phi), theta_i).map(|m| fit(&m)))
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ use fiberlut::Angles;
 use rayon::prelude::*;
 
 use super::mc_source::{self, McSums};
-use super::moments::lobe_form;
+use super::moments::lobe_form_row;
 use super::units::UnitKind;
 use crate::bake::manifest::{Representation, Source};
 use crate::bake::plan::Job;
@@ -272,9 +272,7 @@ fn analytic_row(
     tos: &[f64],
 ) -> NodeValues {
     match representation {
-        Representation::Lobe => {
-            NodeValues::Lobe(phis.iter().map(|&phi| lobe_form(m, theta_i, phi)).collect())
-        }
+        Representation::Lobe => NodeValues::Lobe(lobe_form_row(m, theta_i, phis)),
         Representation::Dense => NodeValues::Dense(
             tos.iter()
                 .flat_map(|&theta_o| {
