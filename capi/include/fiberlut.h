@@ -21,7 +21,7 @@
  * Thread safety
  *   - A loaded table is immutable: every function taking a const FiberlutLut* or
  *     const FiberlutMaterial* may be called from any number of threads at once. fiberlut_free
- *     must not run concurrently with other uses of the same table.
+ *     and fiberlut_widen must not run concurrently with other uses of the same table.
  * Errors
  *   - Fallible functions return a FiberlutStatus: FIBERLUT_OK (0), FIBERLUT_NO_SAMPLE (1, not
  *     an error), or a negative error code; on any status other than FIBERLUT_OK the output
@@ -148,6 +148,15 @@ FIBERLUT_API FiberlutStatus fiberlut_load(const uint8_t *bytes, size_t len, Fibe
                                           FiberlutError **err);
 /* Free a table (NULL is ignored). Its material handles and strings become invalid. */
 FIBERLUT_API void fiberlut_free(FiberlutLut *lut);
+/*
+ * Copy every lobe-form material's records into an f32 layout made for evaluation: eval, pdf
+ * and sample then run faster and return bit-identical results. Costs 80 bytes per (outer
+ * node, phi node) of each material (332,800 bytes for a 64 x 65 material). Returns the bytes
+ * allocated (0 for NULL, and when already widened). Call it after fiberlut_load and before
+ * the table is shared: it must not run concurrently with other uses of the table. Material
+ * handles stay valid.
+ */
+FIBERLUT_API size_t fiberlut_widen(FiberlutLut *lut);
 /* The error's message (NUL-terminated UTF-8), valid until fiberlut_error_free; a static
    "no error" for NULL. */
 FIBERLUT_API const char *fiberlut_error_message(const FiberlutError *err);

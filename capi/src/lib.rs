@@ -435,6 +435,20 @@ pub unsafe extern "C" fn fiberlut_free(lut: *mut FiberlutLut) {
     })
 }
 
+/// Make the f32 block copy of every lobe-form material of a table ([`Lut::widen`]): eval, pdf
+/// and sample then run faster with bit-identical results, for 80 bytes per (outer node, φ
+/// node) of each material. Returns the bytes allocated (0 for NULL, and when already
+/// widened). Must not run concurrently with other uses of the table.
+#[no_mangle]
+pub unsafe extern "C" fn fiberlut_widen(lut: *mut FiberlutLut) -> usize {
+    guard(0, || {
+        // SAFETY: the caller guarantees `lut` is NULL or a live table used by no one else now.
+        unsafe { lut.as_mut() }.map_or(0, |l| {
+            l.materials.iter_mut().map(|m| m.material.widen()).sum()
+        })
+    })
+}
+
 /// The message of a load error, valid until [`fiberlut_error_free`]; a static text for NULL.
 #[no_mangle]
 pub unsafe extern "C" fn fiberlut_error_message(err: *const FiberlutError) -> *const c_char {

@@ -171,3 +171,54 @@ fn material_name_with_nul_is_a_load_error() {
         "bad\0name"
     );
 }
+
+#[test]
+fn widened_table_gives_the_same_results() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../luts/default/blonde.flut");
+    let bytes = std::fs::read(path).unwrap();
+    let lut = load(&bytes).unwrap();
+    // SAFETY: live table, not shared with anyone.
+    let added = unsafe { fiberlut_widen(lut) };
+    assert_eq!(
+        added,
+        64 * 65 * 80,
+        "one 80-byte block per (θi node, φ node)"
+    );
+    // SAFETY: as above; the copy exists, so nothing more is allocated.
+    assert_eq!(unsafe { fiberlut_widen(lut) }, 0);
+    // SAFETY: NULL is accepted.
+    assert_eq!(unsafe { fiberlut_widen(ptr::null_mut()) }, 0);
+    let aligned = AlignedBytes::copy_from(&bytes);
+    let reference = Lut::from_bytes(aligned.as_bytes()).unwrap();
+    let rm = &reference.materials()[0];
+    // SAFETY: live table.
+    let m = unsafe { fiberlut_material_at(lut, 0) };
+    let mut mismatches = 0;
+    for i in 0..3000 {
+        let x = i as f32;
+        let (ti, to, phi) = ((x * 0.37).sin(), (x * 0.71).cos(), x * 0.13);
+        let mut e = FiberlutEval::default();
+        // SAFETY: live material, NULL query (full), valid output.
+        let st = unsafe { fiberlut_eval(m, ptr::null(), ti, to, phi, &mut e) };
+        let want: FiberlutEval = rm.eval(&Query::FULL, ti, to, phi).into();
+        mismatches += usize::from(st != FIBERLUT_OK || e != want);
+        let mut pdf = 0.0f32;
+        // SAFETY: as above.
+        let st = unsafe { fiberlut_pdf(m, ptr::null(), ti, to, phi, &mut pdf) };
+        let want = rm.pdf(&Query::FULL, ti, to, phi);
+        mismatches += usize::from(st != FIBERLUT_OK || pdf.to_bits() != want.to_bits());
+        let u = [
+            (x * 0.618).fract(),
+            (x * 0.414).fract(),
+            (x * 0.732).fract(),
+        ];
+        let mut smp = FiberlutSample::default();
+        // SAFETY: as above; `u` holds 3 floats.
+        let st = unsafe { fiberlut_sample(m, ptr::null(), ti, u.as_ptr(), &mut smp) };
+        let want = rm.sample(&Query::FULL, ti, u).map(FiberlutSample::from);
+        mismatches += usize::from(st != FIBERLUT_OK || Some(smp) != want);
+    }
+    // SAFETY: from fiberlut_load, freed once, no handle used afterwards.
+    unsafe { fiberlut_free(lut) };
+    assert_eq!(mismatches, 0);
+}

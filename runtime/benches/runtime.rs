@@ -154,6 +154,15 @@ fn main() {
         .iter()
         .map(|f| Lut::from_bytes(f.as_bytes()).unwrap())
         .collect();
+    // The same tables with the f32 block copy made at load (`Lut::widen`).
+    let wide: Vec<Lut> = luts
+        .iter()
+        .map(|l| {
+            let mut w = l.clone();
+            w.widen();
+            w
+        })
+        .collect();
 
     let prov = Provenance {
         baker: "bench".into(),
@@ -193,43 +202,49 @@ fn main() {
         }
         s
     }));
-    for (name, lut) in shipped.iter().zip(&luts) {
-        lobe_cases(
-            &mut cases,
-            &format!("lobe {name}"),
-            &lut.materials()[0],
-            pts,
-        );
+    for (tag, set) in [("lobe", &luts), ("widened", &wide)] {
+        for (name, lut) in shipped.iter().zip(set) {
+            lobe_cases(
+                &mut cases,
+                &format!("{tag} {name}"),
+                &lut.materials()[0],
+                pts,
+            );
+        }
     }
     // Batch API on the first shipped table, the same inputs as SoA slices.
     let soa = &soa;
-    let m0 = &luts[0].materials()[0];
     let bname = shipped[0];
-    cases.push(case(format!("lobe {bname} eval_batch"), move || {
-        let mut out = vec![Rgb::zero(); N];
-        let d = Directions {
-            theta_i: &soa[0],
-            theta_o: &soa[1],
-            phi: &soa[2],
-        };
-        m0.eval_batch(&Query::FULL, d, &mut out);
-        out.iter().map(|x| x.0[0]).sum()
-    }));
-    cases.push(case(format!("lobe {bname} pdf_batch"), move || {
-        let mut out = vec![0.0f32; N];
-        let d = Directions {
-            theta_i: &soa[0],
-            theta_o: &soa[1],
-            phi: &soa[2],
-        };
-        m0.pdf_batch(&Query::FULL, d, &mut out);
-        out.iter().sum()
-    }));
-    cases.push(case(format!("lobe {bname} sample_batch"), move || {
-        let mut out = vec![None; N];
-        m0.sample_batch(&Query::FULL, &soa[0], [&soa[3], &soa[4], &soa[5]], &mut out);
-        out.iter().map(|x| x.map_or(0.0, |s| s.weight.0[0])).sum()
-    }));
+    for (tag, m0) in [
+        ("lobe", &luts[0].materials()[0]),
+        ("widened", &wide[0].materials()[0]),
+    ] {
+        cases.push(case(format!("{tag} {bname} eval_batch"), move || {
+            let mut out = vec![Rgb::zero(); N];
+            let d = Directions {
+                theta_i: &soa[0],
+                theta_o: &soa[1],
+                phi: &soa[2],
+            };
+            m0.eval_batch(&Query::FULL, d, &mut out);
+            out.iter().map(|x| x.0[0]).sum()
+        }));
+        cases.push(case(format!("{tag} {bname} pdf_batch"), move || {
+            let mut out = vec![0.0f32; N];
+            let d = Directions {
+                theta_i: &soa[0],
+                theta_o: &soa[1],
+                phi: &soa[2],
+            };
+            m0.pdf_batch(&Query::FULL, d, &mut out);
+            out.iter().sum()
+        }));
+        cases.push(case(format!("{tag} {bname} sample_batch"), move || {
+            let mut out = vec![None; N];
+            m0.sample_batch(&Query::FULL, &soa[0], [&soa[3], &soa[4], &soa[5]], &mut out);
+            out.iter().map(|x| x.map_or(0.0, |s| s.weight.0[0])).sum()
+        }));
+    }
     let q = Query::FULL;
     cases.push(case("dense 32x32x33 eval", move || {
         let mut s = 0.0;
@@ -287,8 +302,9 @@ fn main() {
         t0.elapsed().as_secs_f64() * 1e6 / reps as f64
     );
     println!(
-        "table bytes: lobe blonde {}, dense {}",
+        "table bytes: lobe blonde {}, dense {}; widened copy of blonde {} bytes",
         luts[0].materials()[0].table_bytes(),
-        d.table_bytes()
+        d.table_bytes(),
+        luts[0].clone().widen()
     );
 }

@@ -6,8 +6,10 @@
 //! shipped luts/default/blonde.flut at the same fixed pseudo-random configurations, so
 //! Ir / [`CALLS`] is the instruction count per call. `eval`, `pdf` and `sample` carry a hard
 //! limit of [`CALLS`] × their budget in `runtime/icount/budget.txt` (instructions per call):
-//! a count above it fails the run (exit status 3). Loading the table and drawing the
-//! configurations happen in the benchmarks' setup, which gungraun does not count.
+//! a count above it fails the run (exit status 3). Each runs on the table as loaded (read in
+//! place) and after `Lut::widen` (the f32 block copy), both under the same limit. Loading the
+//! table and drawing the configurations happen in the benchmarks' setup, which gungraun does
+//! not count.
 //!
 //! The f32 Chiang 2016 reference of the wall-clock benchmarks
 //! (runtime/benches/reference/chiang16.rs) is counted too, at the same configurations, for the
@@ -91,20 +93,33 @@ fn points() -> Vec<Point> {
 /// The first material of blonde.flut and the configurations, leaked so that nothing is dropped
 /// inside a counted benchmark.
 fn blonde() -> (&'static Material<'static>, &'static [Point]) {
+    table(false)
+}
+
+/// [`blonde`] with the f32 block copy made at load (`Lut::widen`).
+fn blonde_widened() -> (&'static Material<'static>, &'static [Point]) {
+    table(true)
+}
+
+fn table(widen: bool) -> (&'static Material<'static>, &'static [Point]) {
     let file: &'static AlignedBytes = Box::leak(Box::new(AlignedBytes::copy_from(BLONDE)));
-    let lut: &'static Lut<'static> = Box::leak(Box::new(
-        Lut::from_bytes(file.as_bytes()).expect("luts/default/blonde.flut loads"),
-    ));
+    let mut lut = Lut::from_bytes(file.as_bytes()).expect("luts/default/blonde.flut loads");
+    if widen {
+        lut.widen();
+    }
+    let lut: &'static Lut<'static> = Box::leak(Box::new(lut));
     (&lut.materials()[0], Box::leak(points().into_boxed_slice()))
 }
 
 /// The same configurations in structure-of-arrays form for the batch call, with its output.
-fn blonde_batch() -> (
+fn blonde_batch(
+    widen: bool,
+) -> (
     &'static Material<'static>,
     [&'static [f32]; 3],
     &'static mut [Rgb<f32>],
 ) {
-    let (m, pts) = blonde();
+    let (m, pts) = table(widen);
     let column = |c: usize| -> &'static [f32] {
         Box::leak(pts.iter().map(|p| p[c]).collect::<Box<[f32]>>())
     };
@@ -129,6 +144,7 @@ fn reference() -> (&'static [Chiang16Ref], &'static [Point]) {
 
 #[library_benchmark(config = gated("eval"))]
 #[bench::blonde(blonde())]
+#[bench::blonde_widened(blonde_widened())]
 fn eval((m, pts): (&Material, &[Point])) -> f32 {
     let q = Query::FULL;
     pts.iter()
@@ -138,6 +154,7 @@ fn eval((m, pts): (&Material, &[Point])) -> f32 {
 
 #[library_benchmark(config = gated("pdf"))]
 #[bench::blonde(blonde())]
+#[bench::blonde_widened(blonde_widened())]
 fn pdf((m, pts): (&Material, &[Point])) -> f32 {
     let q = Query::FULL;
     pts.iter()
@@ -147,6 +164,7 @@ fn pdf((m, pts): (&Material, &[Point])) -> f32 {
 
 #[library_benchmark(config = gated("sample"))]
 #[bench::blonde(blonde())]
+#[bench::blonde_widened(blonde_widened())]
 fn sample((m, pts): (&Material, &[Point])) -> f32 {
     let q = Query::FULL;
     pts.iter()
@@ -159,7 +177,8 @@ fn sample((m, pts): (&Material, &[Point])) -> f32 {
 }
 
 #[library_benchmark(config = counted())]
-#[bench::blonde(blonde_batch())]
+#[bench::blonde(blonde_batch(false))]
+#[bench::blonde_widened(blonde_batch(true))]
 fn eval_batch((m, [theta_i, theta_o, phi], out): (&Material, [&[f32]; 3], &mut [Rgb<f32>])) -> f32 {
     let d = Directions {
         theta_i,

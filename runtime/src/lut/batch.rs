@@ -6,9 +6,10 @@
 //! evaluating M_c for a block of queries as one fixed-width loop per lobe, which the
 //! compiler vectorizes.
 
+use super::block::Block;
 use super::grid::{Elem, Point};
 use super::lobe::mc;
-use super::{dispatch, fast, Material};
+use super::{dispatch, fast, with_blocks, Material};
 use crate::conventions::Rgb;
 use crate::format::Representation;
 use crate::query::{Eval, Lod, Query, Sample};
@@ -129,7 +130,7 @@ impl Material<'_> {
         f: &mut impl FnMut(usize, &Eval, f32),
     ) {
         let mut pts: [Option<Point>; BLOCK] = [None; BLOCK];
-        let mut recs = [[[0.0f32; 5]; 4]; BLOCK];
+        let mut recs = [Block::default(); BLOCK];
         // Lanes without a valid query keep θ = 0, v = 0: evaluated, finite, never used.
         let mut to = [0.0f32; BLOCK];
         let mut tc = [[0.0f32; BLOCK]; 4];
@@ -137,7 +138,8 @@ impl Material<'_> {
         for i in 0..len {
             let k = start + i;
             if let Some(p) = self.point(q, d.theta_i[k], d.theta_o[k], d.phi[k]) {
-                let (r, c, v) = self.lobe_inputs::<E, NC>(data, lod, &p);
+                let (r, c, v) =
+                    with_blocks!(self, data, E, NC, |src| self.lobe_inputs(src, lod, &p));
                 recs[i] = r;
                 to[i] = p.theta_o;
                 for s in 0..4 {

@@ -234,7 +234,7 @@ impl Material<'_> {
     }
 
     /// Sanitize and fold a query; `None` for non-finite input.
-    #[inline]
+    #[inline(always)]
     pub(super) fn point(&self, q: &Query, theta_i: f32, theta_o: f32, phi: f32) -> Option<Point> {
         if !(theta_i.is_finite() && theta_o.is_finite() && phi.is_finite()) {
             return None;

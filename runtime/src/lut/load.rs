@@ -286,6 +286,7 @@ impl<'a> Material<'a> {
             node_weight: Vec::new(),
             cdf: Vec::new(),
             xcdf: Vec::new(),
+            widened: None,
         };
         mat.derive();
         // Absurd but finite values (e.g. f32 near its maximum) could overflow the integrals.

@@ -2,9 +2,10 @@
 //! (N…, Δ = θcone + θi_node, σ = √v) interpolated multilinearly over the outer nodes and
 //! linearly in φ; evaluation of M_c and exact sampling of |φ| and θo.
 
+use super::block::{Block, Blocks};
 use super::fast;
-use super::grid::{Corners, Elem, Point, HALF_PI};
-use super::{mean3, Material, INV_4PI};
+use super::grid::{Corners, Point, HALF_PI};
+use super::{Material, INV_4PI};
 use crate::conventions::Rgb;
 use crate::distrib::PiecewiseLinear1D;
 use crate::longitudinal::{V_MAX, V_MIN};
@@ -25,6 +26,8 @@ const PI: f32 = core::f32::consts::PI;
 /// with one [`fast::exp`] for the two exponentials, the normalization's correction dropped
 /// where it is below f32 resolution (κ > 9, e^{−18} = 1.5e-8) and taken from
 /// [`fast::one_minus_exp_neg`] (a second exponential, for 0.175 < κ ≤ 9 only) otherwise.
+/// (A branch-free form that computes both sides of each choice and selects runs more
+/// instructions: the compiler does not map it onto SIMD lanes.)
 /// θo, θc ∈ [−π/2, π/2], so sin and cos are the polynomials of [`fast::sin_cos`]; `cos_o` is
 /// max(cos θo, 0), computed once per query.
 #[inline(always)]
@@ -89,142 +92,74 @@ pub(super) fn sample_cone(theta_c: f32, v: f32, u1: f32, u2: f32) -> f32 {
 }
 
 impl Material<'_> {
-    /// Interpolated (N r, g, b, θcone, σ) of slot s at φ cell (pj, pt): records of NC colour
-    /// channels plus Δ and σ, read from the stored array without copying.
+    /// The interpolated blocks and cone inputs (θcone, v) of every slot at a point (v with
+    /// the LOD blur). Lanes of dropped and absent slots are evaluated but never used.
     #[inline(always)]
-    pub(super) fn record<E: Elem, const NC: usize>(
+    pub(super) fn lobe_inputs<B: Blocks>(
         &self,
-        data: &[E],
-        s: usize,
-        c: &Corners,
-        pj: usize,
-        pt: f32,
-    ) -> [f32; 5] {
-        let rl = NC + 2;
-        let nphi = self.phi.n;
-        let mut acc = [0.0f32; 5];
-        for k in 0..c.n {
-            let w = c.w[k];
-            if w == 0.0 {
-                continue;
-            }
-            let base = ((s * self.n_outer + c.idx[k] as usize) * nphi + pj) * rl;
-            // Nodes j and j + 1 are adjacent: one slice, one bounds check.
-            let src = &data[base..base + 2 * rl];
-            // Widen both records first: a straight loop of constant length that the compiler
-            // vectorizes (integer lanes), then the interpolation.
-            let mut rec = [0.0f32; 10];
-            for (d, x) in rec.iter_mut().zip(src) {
-                *d = x.widen();
-            }
-            let (w0, w1) = (w * (1.0 - pt), w * pt);
-            for ch in 0..rl {
-                acc[ch] += w0 * rec[ch] + w1 * rec[rl + ch];
-            }
-        }
-        let mut r = if NC == 3 {
-            acc
-        } else {
-            [acc[0], acc[0], acc[0], acc[1], acc[2]]
-        };
-        // Channel 3 holds θcone + θi_node (the cone's offset from the specular cone −θi,
-        // small for every lobe, so f16 keeps it precise); interpolating it and subtracting θi
-        // interpolates the cone itself linearly in θi. The clamp keeps the cone on the sphere.
-        r[3] = (r[3] - c.theta_i).clamp_to(-HALF_PI, HALF_PI);
-        r
-    }
-
-    /// Mean channel of the record starting at element r.
-    #[inline(always)]
-    pub(super) fn mean_of<E: Elem, const NC: usize>(data: &[E], r: usize) -> f32 {
-        if NC == 1 {
-            data[r].widen()
-        } else {
-            let x = &data[r..r + 3];
-            mean3(x[0].widen(), x[1].widen(), x[2].widen())
-        }
-    }
-
-    /// The interpolated records and cone inputs (θcone, v) of the kept slots at a point;
-    /// dropped and absent slots get θcone = 0, v = 0 (evaluated but unused).
-    #[inline(always)]
-    pub(super) fn lobe_inputs<E: Elem, const NC: usize>(
-        &self,
-        data: &[E],
+        src: &B,
         lod: &Lod,
         p: &Point,
-    ) -> ([[f32; 5]; 4], [f32; 4], [f32; 4]) {
+    ) -> (Block, [f32; 4], [f32; 4]) {
         let blur2 = lod.blur2();
-        let mut recs = [[0.0f32; 5]; 4];
-        let (mut tc, mut var) = ([0.0f32; 4], [0.0f32; 4]);
-        for s in 0..self.n_slots {
-            if lod.lobes.contains(self.slot_lobe[s]) {
-                let r = self.record::<E, NC>(data, s, &p.corners, p.pj, p.pt);
-                tc[s] = r[3];
-                var[s] = r[4] * r[4] + blur2;
-                recs[s] = r;
-            }
-        }
-        (recs, tc, var)
+        let r = src.interpolate(&p.corners, p.pj, p.pt);
+        let tc = r.0[3];
+        let var = r.0[4].map(|sigma| sigma * sigma + blur2);
+        (r, tc, var)
     }
 
     /// S and the sampling density at a point of a lobe-form table. The four M_c are
     /// evaluated as one fixed-width loop (the compiler maps it onto SIMD lanes).
     #[inline(always)]
-    pub(super) fn eval_lobe<E: Elem, const NC: usize>(
-        &self,
-        data: &[E],
-        lod: &Lod,
-        p: &Point,
-    ) -> (Eval, f32) {
-        let (recs, tc, var) = self.lobe_inputs::<E, NC>(data, lod, p);
+    pub(super) fn eval_lobe<B: Blocks>(&self, src: &B, lod: &Lod, p: &Point) -> (Eval, f32) {
+        let (r, tc, var) = self.lobe_inputs(src, lod, p);
         let cos_o = fast::cos(p.theta_o).max(0.0);
         let mut m = [0.0f32; 4];
         for s in 0..4 {
             m[s] = mc(p.theta_o, cos_o, tc[s], var[s]);
         }
-        self.accumulate_lobe(lod, &p.corners, &recs, &m)
+        self.accumulate_lobe(lod, &p.corners, &r, &m)
     }
 
-    /// Per-lobe values N·M_c, the LOD residual and the pdf from the records and M_c values.
+    /// Per-lobe values N·M_c, the LOD residual and the pdf from the interpolated block and
+    /// the M_c values.
     #[inline(always)]
     pub(super) fn accumulate_lobe(
         &self,
         lod: &Lod,
         c: &Corners,
-        recs: &[[f32; 5]; 4],
+        r: &Block,
         m: &[f32; 4],
     ) -> (Eval, f32) {
         let mut e = Eval::default();
         let mut dropped = Rgb::zero();
         let mut kept_mean = 0.0f32;
         let mut total_weight = 0.0f32;
-        for s in 0..self.n_slots {
+        for (s, &ms) in m.iter().enumerate().take(self.n_slots) {
             let lobe = self.slot_lobe[s];
             total_weight += self.slot_weight(s, c);
             if !lod.lobes.contains(lobe) {
                 dropped += self.slot_albedo(s, c);
                 continue;
             }
-            let r = &recs[s];
-            kept_mean += mean3(r[0], r[1], r[2]) * m[s];
-            let v = Rgb([r[0] * m[s], r[1] * m[s], r[2] * m[s]]);
+            kept_mean += r.mean(s) * ms;
+            let v = Rgb([r.0[0][s] * ms, r.0[1][s] * ms, r.0[2][s] * ms]);
             e.lobes[lobe.index()] = v;
             e.total += v;
         }
         self.finish(e, dropped, kept_mean, total_weight)
     }
 
-    /// |φ| from the node's piecewise-linear N̄, θo from M_c at the interpolated (θcone, v).
-    /// `ur` ∈ [0, 1) is the rescaled lobe-choice number: its half selects the sign (by the
-    /// caller) and its rescaled rest drives the cone radius.
+    /// |φ| from the piecewise-linear N̄ of slot s at outer node k, θo from M_c at the
+    /// interpolated (θcone, v). `ur` ∈ [0, 1) is the rescaled lobe-choice number: its half
+    /// selects the sign (by the caller) and its rescaled rest drives the cone radius.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(super) fn sample_lobe<E: Elem, const NC: usize>(
+    pub(super) fn sample_lobe<B: Blocks>(
         &self,
-        data: &[E],
-        sk: usize,
+        src: &B,
         s: usize,
+        k: usize,
         c: &Corners,
         ur: f32,
         u1: f32,
@@ -232,19 +167,18 @@ impl Material<'_> {
         lod: &Lod,
     ) -> (f32, f32) {
         let nphi = self.phi.n;
-        let rl = NC + 2;
+        let sk = s * self.n_outer + k;
         let cdf = &self.cdf[sk * nphi..(sk + 1) * nphi];
-        let row = &data[sk * nphi * rl..(sk + 1) * nphi * rl];
         let d = PiecewiseLinear1D {
             n: nphi,
             h: self.phi.step,
-            f: |j: usize| Self::mean_of::<E, NC>(row, j * rl),
+            f: |j: usize| src.mean(s, k, j),
             cum: |j: usize| cdf[j],
         };
         let (_, _, x) = d.sample(u1);
         let phi_abs = x.clamp_to(0.0, PI);
         let (pj, pt) = self.phi.locate(phi_abs);
-        let r = self.record::<E, NC>(data, s, c, pj, pt);
+        let r = src.interpolate_slot(s, c, pj, pt);
         let var = r[4] * r[4] + lod.blur2();
         let u_rad = if ur < 0.5 { 2.0 * ur } else { 2.0 * ur - 1.0 };
         (phi_abs, sample_cone(r[3], var, u_rad, u2))

@@ -35,6 +35,8 @@ pub use crate::query::{Albedo, Eval, LobeShape, Lod, Query, Sample, WorldSample}
 use crate::real::Real;
 
 mod batch;
+mod block;
+use block::Blocks;
 mod dense;
 mod fast;
 mod grid;
@@ -72,6 +74,32 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
+/// Run `$body` with `$src` bound to a lobe-form material's blocks ([`block::Blocks`]): the
+/// widened copy when [`Material::widen`] made one, else the stored array `$data` of element
+/// type `$E` with `$NC` colour channels, read in place.
+macro_rules! with_blocks {
+    ($self:ident, $data:expr, $E:ty, $NC:expr, |$src:ident| $body:expr) => {
+        match &$self.widened {
+            Some(w) => {
+                let $src = &$crate::lut::block::Widened {
+                    blocks: w,
+                    nphi: $self.phi.n,
+                    grey: $self.nc == 1,
+                };
+                $body
+            }
+            None => {
+                let $src = &$crate::lut::block::Stored::<$E, $NC> {
+                    m: $self,
+                    data: $data,
+                };
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_blocks;
+
 /// One material of a loaded table.
 #[derive(Clone, Debug)]
 pub struct Material<'a> {
@@ -99,6 +127,9 @@ pub struct Material<'a> {
     cdf: Vec<f32>,
     /// Dense form: cumulative ∫ over sin θo cells of the row integrals, per (slot, outer, i).
     xcdf: Vec<f32>,
+    /// Lobe form, after [`Material::widen`]: the records as f32 blocks per (outer node,
+    /// φ node).
+    widened: Option<Vec<block::Block>>,
 }
 
 /// A loaded `.flut` file: metadata plus in-place views of its arrays.
@@ -126,6 +157,11 @@ impl<'a> Lut<'a> {
     /// Size of the file in bytes.
     pub fn file_len(&self) -> usize {
         self.file_len
+    }
+
+    /// [`Material::widen`] for every material; returns the bytes allocated in all.
+    pub fn widen(&mut self) -> usize {
+        self.materials.iter_mut().map(Material::widen).sum()
     }
 }
 
@@ -199,7 +235,34 @@ impl<'a> Material<'a> {
         self.meta.array.len as usize * self.meta.array.dtype.size()
     }
 
-    #[inline]
+    /// Copy a lobe-form material's records into an f32 array laid out for evaluation: per
+    /// (outer node, φ node) one 80-byte block holding the five channels of all four slots
+    /// (docs/runtime-speed.md). Evaluation and sampling then read aligned f32 rows instead of
+    /// widening stored values one at a time; their results are bit for bit those of the
+    /// table read in place (f16 → f32 is exact). Costs 80 bytes per (outer node, φ node):
+    /// 332,800 bytes for a 64 × 65 table, twice an f16 file's four-lobe payload. Returns the
+    /// bytes allocated (0 for a dense material, and when already widened).
+    pub fn widen(&mut self) -> usize {
+        if self.repr != Representation::Lobe || self.widened.is_some() {
+            return 0;
+        }
+        let blocks = match self.data {
+            Data::F16(d) if self.nc == 3 => self.widened_blocks::<f16, 3>(d),
+            Data::F16(d) => self.widened_blocks::<f16, 1>(d),
+            Data::F32(d) if self.nc == 3 => self.widened_blocks::<f32, 3>(d),
+            Data::F32(d) => self.widened_blocks::<f32, 1>(d),
+        };
+        let bytes = blocks.len() * core::mem::size_of::<block::Block>();
+        self.widened = Some(blocks);
+        bytes
+    }
+
+    /// Whether [`Material::widen`] has made the f32 copy.
+    pub fn is_widened(&self) -> bool {
+        self.widened.is_some()
+    }
+
+    #[inline(always)]
     fn slot_albedo(&self, s: usize, c: &Corners) -> Rgb {
         let mut a = Rgb::zero();
         for k in 0..c.n {
@@ -210,7 +273,7 @@ impl<'a> Material<'a> {
         a
     }
 
-    #[inline]
+    #[inline(always)]
     fn slot_weight(&self, s: usize, c: &Corners) -> f32 {
         let mut a = 0.0;
         for k in 0..c.n {
@@ -300,7 +363,9 @@ impl<'a> Material<'a> {
     #[inline(always)]
     fn eval_in<E: Elem, const NC: usize>(&self, data: &[E], lod: &Lod, p: &Point) -> (Eval, f32) {
         match self.repr {
-            Representation::Lobe => self.eval_lobe::<E, NC>(data, lod, p),
+            Representation::Lobe => {
+                with_blocks!(self, data, E, NC, |src| self.eval_lobe(src, lod, p))
+            }
             Representation::Dense => self.eval_dense::<E, NC>(data, lod, p),
         }
     }
@@ -390,9 +455,8 @@ impl<'a> Material<'a> {
             Some((s, k, ur)) => {
                 let sk = s * self.n_outer + k;
                 let (phi_abs, to) = match self.repr {
-                    Representation::Lobe => {
-                        self.sample_lobe::<E, NC>(data, sk, s, &c, ur, u[1], u[2], lod)
-                    }
+                    Representation::Lobe => with_blocks!(self, data, E, NC, |src| self
+                        .sample_lobe(src, s, k, &c, ur, u[1], u[2], lod)),
                     Representation::Dense => self.sample_dense::<E, NC>(data, sk, ur, u[1]),
                 };
                 let sign_u = if self.repr == Representation::Lobe {
@@ -436,23 +500,25 @@ impl<'a> Material<'a> {
         };
         let flip = self.mirror && theta_i < 0.0;
         let b2 = q.lod.blur2();
+        let r = dispatch!(self, interpolated, &p);
         for s in 0..self.n_slots {
             let lobe = self.slot_lobe[s];
             if !q.lod.lobes.contains(lobe) {
                 continue;
             }
-            let r = match self.data {
-                Data::F16(d) if self.nc == 3 => self.record::<f16, 3>(d, s, &p.corners, p.pj, p.pt),
-                Data::F16(d) => self.record::<f16, 1>(d, s, &p.corners, p.pj, p.pt),
-                Data::F32(d) if self.nc == 3 => self.record::<f32, 3>(d, s, &p.corners, p.pj, p.pt),
-                Data::F32(d) => self.record::<f32, 1>(d, s, &p.corners, p.pj, p.pt),
-            };
+            let (tc, sigma) = (r.0[3][s], r.0[4][s]);
             out[lobe.index()] = Some(LobeShape {
-                n: Rgb([r[0], r[1], r[2]]),
-                theta_cone: if flip { -r[3] } else { r[3] },
-                v: r[4] * r[4] + b2,
+                n: Rgb([r.0[0][s], r.0[1][s], r.0[2][s]]),
+                theta_cone: if flip { -tc } else { tc },
+                v: sigma * sigma + b2,
             });
         }
         out
+    }
+
+    /// The interpolated block of a lobe-form material at a point.
+    fn interpolated<E: Elem, const NC: usize>(&self, data: &[E], p: &Point) -> block::Block {
+        with_blocks!(self, data, E, NC, |src| src
+            .interpolate(&p.corners, p.pj, p.pt))
     }
 }
