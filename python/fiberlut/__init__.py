@@ -275,10 +275,15 @@ class Table:
     """A ``.flut`` file, memory-mapped and validated (header, checksums, every stored value).
 
     Raises ``OSError`` when the file cannot be read and :class:`LoadError` when it is not a
-    valid table, with the messages of ``fiberlut inspect``."""
+    valid table, with the messages of ``fiberlut inspect``.
 
-    def __init__(self, path):
-        self._native = _native.Table(str(path))
+    With ``widen=True`` every lobe-form material's records are also copied into an f32
+    layout made for evaluation (docs/runtime.md, "Loading"): eval, pdf and sample run faster
+    and return bit-identical results, for 80 bytes per (θi node, φ node) of each material
+    (:attr:`widened_bytes`)."""
+
+    def __init__(self, path, widen: bool = False):
+        self._native = _native.Table(str(path), bool(widen))
         self.path: str = str(path)
         #: The file's metadata: ``provenance`` and ``materials`` (docs/format.md).
         self.metadata: dict = json.loads(self._native.metadata_json())
@@ -289,6 +294,11 @@ class Table:
     @property
     def file_len(self) -> int:
         return self._native.file_len
+
+    @property
+    def widened_bytes(self) -> int:
+        """Bytes of the f32 copies made by ``widen=True`` (0 without)."""
+        return self._native.widened_bytes
 
     def material_names(self) -> Tuple[str, ...]:
         return tuple(m.name for m in self.materials)
@@ -321,9 +331,9 @@ class Table:
         return f"<fiberlut.Table {self.path!r} materials={list(self.material_names())}>"
 
 
-def open(path) -> Table:  # noqa: A001 - mirrors io.open's role for tables
-    """Open a ``.flut`` table (memory-mapped)."""
-    return Table(path)
+def open(path, widen: bool = False) -> Table:  # noqa: A001 - mirrors io.open's role for tables
+    """Open a ``.flut`` table (memory-mapped; ``widen`` as for :class:`Table`)."""
+    return Table(path, widen)
 
 
 _PARAM_KEYS = ("eta", "beta", "beta_m", "beta_n", "alpha", "sigma_a", "eumelanin", "pheomelanin", "color")

@@ -18,6 +18,8 @@ pub struct Table {
     lut: Lut<'static>,
     _map: Box<MappedFile>,
     path: PathBuf,
+    /// Bytes of the f32 block copies made at open (`Lut::widen`), 0 without.
+    widened_bytes: usize,
 }
 
 /// Which material, where in its parameter space and at which LOD: the arguments every
@@ -93,9 +95,11 @@ fn vec3(s: &[f32], i: usize) -> [f32; 3] {
 
 #[pymethods]
 impl Table {
-    /// Map and load a `.flut` file.
+    /// Map and load a `.flut` file; with `widen`, also make the f32 block copy of every
+    /// lobe-form material (`Lut::widen`: faster calls, bit-identical results).
     #[new]
-    fn open(path: PathBuf) -> PyResult<Table> {
+    #[pyo3(signature = (path, widen = false))]
+    fn open(path: PathBuf, widen: bool) -> PyResult<Table> {
         let map = MappedFile::open(&path).map_err(|e| {
             PyOSError::new_err(format!("cannot read table {}: {e}", path.display()))
         })?;
@@ -104,14 +108,22 @@ impl Table {
         // `lut` (field order); its address does not change when the Table moves. No `&mut`
         // to the mapping is ever created, so the `'static` view never aliases a mutable one.
         let bytes: &'static [u8] = unsafe { std::mem::transmute::<&[u8], &[u8]>(map.bytes()) };
-        let lut = Lut::from_bytes(bytes)
+        let mut lut = Lut::from_bytes(bytes)
             .with_context(|| format!("{} is not a valid fiberlut table", path.display()))
             .map_err(|e| crate::LoadError::new_err(crate::message(&e)))?;
+        let widened_bytes = if widen { lut.widen() } else { 0 };
         Ok(Table {
             lut,
             _map: map,
             path,
+            widened_bytes,
         })
+    }
+
+    /// Bytes of the f32 block copies made at open (0 without `widen`).
+    #[getter]
+    fn widened_bytes(&self) -> usize {
+        self.widened_bytes
     }
 
     #[getter]

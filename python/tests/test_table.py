@@ -112,6 +112,30 @@ def test_sample_consistency(rng):
         assert np.all(np.abs(s.theta_o) <= np.pi / 2 + 1e-6) and np.all(np.abs(s.phi) <= np.pi + 1e-6)
 
 
+def test_widened_tables_give_identical_results(rng):
+    n = 3000
+    ti = rng.uniform(-1.5, 1.5, n).astype(F)
+    to = rng.uniform(-1.5, 1.5, n).astype(F)
+    phi = rng.uniform(-3.1, 3.1, n).astype(F)
+    u = rng.random((n, 3), dtype=F)
+    for path in TABLES:
+        plain, wide = fiberlut.Table(path), fiberlut.Table(path, widen=True)
+        assert plain.widened_bytes == 0
+        lobe_form = [m for m in wide.materials if m.representation == "lobe"]
+        assert (wide.widened_bytes > 0) == bool(lobe_form)
+        for a, b in zip(plain.materials, wide.materials):
+            params = {k: 0.5 * (lo + hi) for k, (lo, hi, _) in a.axes.items()}
+            ea, eb = a.eval(ti, to, phi, params=params), b.eval(ti, to, phi, params=params)
+            np.testing.assert_array_equal(ea.total, eb.total)
+            for lobe in ea.lobes:
+                np.testing.assert_array_equal(ea.lobes[lobe], eb.lobes[lobe])
+            np.testing.assert_array_equal(a.pdf(ti, to, phi, params=params), b.pdf(ti, to, phi, params=params))
+            sa, sb = a.sample(ti, u, params=params), b.sample(ti, u, params=params)
+            for field in ("theta_o", "phi", "pdf", "value", "weight", "lobe"):
+                np.testing.assert_array_equal(getattr(sa, field), getattr(sb, field))
+    assert fiberlut.open(BLONDE, widen=True).widened_bytes == 64 * 65 * 80
+
+
 def _world(ti, to, phi):
     """Vectors for the angles with tangent u = +z and ωi's normal-plane part along +x."""
     wi = np.stack([np.cos(ti), np.zeros_like(ti), np.sin(ti)], -1)
