@@ -57,10 +57,8 @@ impl Material<'_> {
         let mut e = Eval::default();
         let mut dropped = Rgb::zero();
         let mut kept_mean = 0.0f32;
-        let mut total_weight = 0.0f32;
         for s in 0..self.n_slots {
             let lobe = self.slot_lobe[s];
-            total_weight += self.slot_weight(s, &p.corners);
             if !lod.lobes.contains(lobe) {
                 dropped += self.slot_albedo(s, &p.corners);
                 continue;
@@ -70,7 +68,7 @@ impl Material<'_> {
             e.lobes[lobe.index()] = v;
             e.total += v;
         }
-        self.finish(e, dropped, kept_mean, total_weight)
+        self.finish(e, dropped, kept_mean, self.total_weight(&p.corners))
     }
 
     /// sin θo from the piecewise-linear marginal, then |φ| from the conditional.

@@ -284,6 +284,7 @@ impl<'a> Material<'a> {
             rec_len,
             node_albedo: Vec::new(),
             node_weight: Vec::new(),
+            node_total: Vec::new(),
             cdf: Vec::new(),
             xcdf: Vec::new(),
             widened: None,
@@ -368,6 +369,14 @@ impl<'a> Material<'a> {
                 }
             }
         }
+        // The sampler's total weight per outer node, summed over the slots in slot order.
+        self.node_total = (0..self.n_outer)
+            .map(|k| {
+                (0..self.n_slots)
+                    .map(|s| self.node_weight[s * self.n_outer + k])
+                    .sum()
+            })
+            .collect();
     }
 
     /// Colour channel c (0..3) of the record starting at r (grey records repeat their one

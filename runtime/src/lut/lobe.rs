@@ -134,10 +134,8 @@ impl Material<'_> {
         let mut e = Eval::default();
         let mut dropped = Rgb::zero();
         let mut kept_mean = 0.0f32;
-        let mut total_weight = 0.0f32;
         for (s, &ms) in m.iter().enumerate().take(self.n_slots) {
             let lobe = self.slot_lobe[s];
-            total_weight += self.slot_weight(s, c);
             if !lod.lobes.contains(lobe) {
                 dropped += self.slot_albedo(s, c);
                 continue;
@@ -147,7 +145,7 @@ impl Material<'_> {
             e.lobes[lobe.index()] = v;
             e.total += v;
         }
-        self.finish(e, dropped, kept_mean, total_weight)
+        self.finish(e, dropped, kept_mean, self.total_weight(c))
     }
 
     /// |φ| from the piecewise-linear N̄ of slot s at outer node k, θo from M_c at the

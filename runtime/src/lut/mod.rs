@@ -122,6 +122,8 @@ pub struct Material<'a> {
     node_albedo: Vec<Rgb>,
     /// Mean-channel albedo per (slot, outer node): the mixture weights of the sampler.
     node_weight: Vec<f32>,
+    /// Σ over slots of `node_weight` per outer node: the pdf's normalization at a node.
+    node_total: Vec<f32>,
     /// Lobe form: cumulative ∫₀^φj N̄ dφ per (slot, outer, j). Dense form: per (slot, outer,
     /// sin θo node i, j) cumulative ∫₀^φj S̄(x_i, φ) dφ.
     cdf: Vec<f32>,
@@ -269,6 +271,16 @@ impl<'a> Material<'a> {
             if c.w[k] != 0.0 {
                 a += self.node_albedo[s * self.n_outer + c.idx[k] as usize] * c.w[k];
             }
+        }
+        a
+    }
+
+    /// Σ_k w_k Σ_s Ā_{s,k}: the total mixture weight of every slot at the query's corners.
+    #[inline(always)]
+    fn total_weight(&self, c: &Corners) -> f32 {
+        let mut a = 0.0;
+        for k in 0..c.n {
+            a += self.node_total[c.idx[k] as usize] * c.w[k];
         }
         a
     }
