@@ -101,6 +101,31 @@ impl NearField for Deon11 {
         t.azimuthal(phi, |x| self.kernel.eval(x))
     }
 
+    /// acc_j,p += A_p D(φ_j − Φ_p) w for p < 3, as [`NearField::azimuthal_at`] with D on the
+    /// whole grid by [`crate::physics::azimuthal::GaussianGrid::eval`] (within
+    /// n²ε (1 + u²/2σ²) relative of the pointwise D, n grid nodes); acc_j,3 += A_3/(2π) w.
+    fn add_azimuthal_grid(
+        &self,
+        t: &SmoothTerms,
+        phis: &[f64],
+        w: f64,
+        acc: &mut [[Rgb<f64>; 4]],
+        scratch: &mut Vec<f64>,
+    ) {
+        scratch.resize(phis.len(), 0.0);
+        let grid = self.kernel.grid(phis);
+        for p in 0..3 {
+            grid.eval(t.phi[p], scratch);
+            for (a, &d) in acc.iter_mut().zip(scratch.iter()) {
+                a[p] += t.a[p] * d * w;
+            }
+        }
+        let r = t.a[3] * (1.0 / (2.0 * PI)) * w;
+        for a in acc.iter_mut() {
+            a[3] += r;
+        }
+    }
+
     const AZIMUTHAL_READS_THETA_O: bool = true;
 
     /// Per-lobe albedo of [`NearField::eval_at`] at offset `h`, by the graded quadrature of

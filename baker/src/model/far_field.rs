@@ -106,6 +106,26 @@ pub trait NearField: Send + Sync {
     /// The azimuthal factor a_p at φ from the factors `t` of [`NearField::offset_terms`], RGB,
     /// per radian of φ.
     fn azimuthal_at(&self, t: &SmoothTerms, phi: f64) -> [Rgb<f64>; 4];
+    /// acc_j,p += a_p(φ_j) · w for every lobe p and every φ_j of the uniform grid `phis`
+    /// (φ_j = φ_0 + jΔ), from the factors `t` of [`NearField::offset_terms`];
+    /// `scratch` is working space of any length. By default [`NearField::azimuthal_at`] at
+    /// each φ_j, with the operations of the pointwise h-sum ([`average_azimuthal`]); a model
+    /// that evaluates the grid faster states how closely it agrees.
+    fn add_azimuthal_grid(
+        &self,
+        t: &SmoothTerms,
+        phis: &[f64],
+        w: f64,
+        acc: &mut [[Rgb<f64>; 4]],
+        scratch: &mut Vec<f64>,
+    ) {
+        let _ = scratch;
+        for (a, &phi) in acc.iter_mut().zip(phis) {
+            for (s, x) in a.iter_mut().zip(self.azimuthal_at(t, phi)) {
+                *s += x * w;
+            }
+        }
+    }
     /// The azimuthal factor a_p(h; θi, θo, φ) of every lobe, RGB, per radian of φ.
     fn azimuthal(&self, h: f64, theta_i: f64, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
         self.azimuthal_at(&self.offset_terms(h, theta_i, theta_o), phi)
@@ -152,11 +172,11 @@ impl<M: NearField> FiberModel for M {
     }
 
     /// The far field computes [`NearField::offset_terms`] once per (θo, h node) of the θi row
-    /// and reuses them for every φ.
-    fn theta_i_row<'a>(&'a self, theta_i: f64) -> Box<dyn ThetaIRow + 'a> {
+    /// and the h-averages at every φ of `phis` from them ([`FarFieldThetaI`]).
+    fn theta_i_row<'a>(&'a self, theta_i: f64, phis: &'a [f64]) -> Box<dyn ThetaIRow + 'a> {
         match self.base().h {
-            Some(_) => Box::new(PointwiseThetaI::new(self, theta_i)),
-            None => Box::new(FarFieldThetaI::new(self, theta_i)),
+            Some(_) => Box::new(PointwiseThetaI::new(self, theta_i, phis)),
+            None => Box::new(FarFieldThetaI::new(self, theta_i, phis)),
         }
     }
 
@@ -337,63 +357,70 @@ impl<'a, M: NearField> FarFieldRow<'a, M> {
     }
 }
 
-/// The far field's θo rows of one θi: [`NearField::offset_terms`] at every h node of the rule
-/// is computed once per θo (once for the whole row where a_p does not read θo) and reused for
-/// every φ; a row's S̄_p = M_p · Σ_k w_k a_p(h_k) is [`FarFieldRow::eval`]'s, with the same
-/// operations in the same order.
+/// ā_p of every lobe at every φ of a grid, RGB, per radian of φ.
+type GridAverages = Rc<[[Rgb<f64>; 4]]>;
+
+/// The far field's θo rows of one θi at the φ of a uniform grid: at each θo (once for the
+/// whole row where a_p does not read θo), [`NearField::offset_terms`] at every h node of the
+/// rule and ā_p(φ_j) = Σ_k w_k a_p(h_k; φ_j) at every φ_j by [`NearField::add_azimuthal_grid`]
+/// (h nodes in rule order); a row's S̄_p = M_p · ā_p(φ_j). With the default
+/// [`NearField::add_azimuthal_grid`] the values are [`FarFieldRow::eval`]'s bit for bit;
+/// otherwise they agree as closely as the model's grid evaluation does.
 pub struct FarFieldThetaI<'a, M: NearField> {
     model: &'a M,
     theta_i: f64,
-    /// The factors at every h node, keyed by the bits of θo (0.0 where a_p does not read θo).
-    terms: RefCell<HashMap<u64, Rc<[SmoothTerms]>>>,
+    phis: &'a [f64],
+    /// ā_p at every φ of `phis`, keyed by the bits of θo (0.0 where a_p does not read θo).
+    averages: RefCell<HashMap<u64, GridAverages>>,
+    /// Working space of [`NearField::add_azimuthal_grid`].
+    scratch: RefCell<Vec<f64>>,
 }
 
 impl<'a, M: NearField> FarFieldThetaI<'a, M> {
-    /// The θi row of `model`'s far field, by its rule [`NearFieldBase::rule`].
-    pub fn new(model: &'a M, theta_i: f64) -> Self {
+    /// The θi row of `model`'s far field at the φ of `phis`, by its rule
+    /// [`NearFieldBase::rule`].
+    pub fn new(model: &'a M, theta_i: f64, phis: &'a [f64]) -> Self {
         FarFieldThetaI {
             model,
             theta_i,
-            terms: RefCell::new(HashMap::new()),
+            phis,
+            averages: RefCell::new(HashMap::new()),
+            scratch: RefCell::new(Vec::new()),
         }
     }
 
-    /// The factors at every h node of the rule at θo, computed on first use.
-    fn terms_at(&self, theta_o: f64) -> Rc<[SmoothTerms]> {
+    /// ā_p(φ_j) = Σ_k w_k a_p(h_k; θo, φ_j) at every φ_j, computed on first use.
+    fn averages_at(&self, theta_o: f64) -> GridAverages {
         let theta_o = if M::AZIMUTHAL_READS_THETA_O {
             theta_o
         } else {
             0.0
         };
-        let mut cache = self.terms.borrow_mut();
-        let rule = &self.model.base().rule;
-        cache
-            .entry(theta_o.to_bits())
-            .or_insert_with(|| {
-                rule.nodes
-                    .iter()
-                    .map(|&(h, _)| self.model.offset_terms(h, self.theta_i, theta_o))
-                    .collect()
-            })
-            .clone()
-    }
-
-    /// ā_p = Σ_k w_k a_p(h_k) at (θo, φ).
-    fn average(&self, theta_o: f64, phi: f64) -> [Rgb<f64>; 4] {
-        let t = self.terms_at(theta_o);
-        h_sum(&self.model.base().rule, |k| {
-            self.model.azimuthal_at(&t[k], phi)
-        })
+        if let Some(v) = self.averages.borrow().get(&theta_o.to_bits()) {
+            return v.clone();
+        }
+        let mut acc = vec![[Rgb::zero(); 4]; self.phis.len()];
+        let mut scratch = self.scratch.borrow_mut();
+        for &(h, w) in &self.model.base().rule.nodes {
+            let t = self.model.offset_terms(h, self.theta_i, theta_o);
+            self.model
+                .add_azimuthal_grid(&t, self.phis, w, &mut acc, &mut scratch);
+        }
+        let v: GridAverages = acc.into();
+        self.averages
+            .borrow_mut()
+            .insert(theta_o.to_bits(), v.clone());
+        v
     }
 }
 
 impl<M: NearField> ThetaIRow for FarFieldThetaI<'_, M> {
-    fn theta_o_row(&self, phi: f64) -> Box<dyn Fn(f64) -> Scattering + '_> {
+    fn theta_o_row(&self, j: usize) -> Box<dyn Fn(f64) -> Scattering + '_> {
         let lon = move |theta_o| self.model.longitudinal(self.theta_i, theta_o);
         if M::AZIMUTHAL_READS_THETA_O {
-            Box::new(move |theta_o| pack(lon(theta_o), self.average(theta_o, phi)))
+            Box::new(move |theta_o| pack(lon(theta_o), self.averages_at(theta_o)[j]))
         } else {
-            let n = self.average(0.0, phi);
+            let n = self.averages_at(0.0)[j];
             Box::new(move |theta_o| pack(lon(theta_o), n))
         }
     }
@@ -402,6 +429,8 @@ impl<M: NearField> ThetaIRow for FarFieldThetaI<'_, M> {
 /// Test support shared by the near-field models' tests.
 #[cfg(test)]
 pub(crate) mod tests {
+    use core::f64::consts::PI;
+
     use fiberlut::rng::SplitMix64;
     use fiberlut::{Angles, Rgb};
 
@@ -500,25 +529,42 @@ pub(crate) mod tests {
         }
     }
 
-    /// The θi rows, which share the offset terms across φ, equal the pointwise far field
-    /// exactly (tilt, absorption, every lobe).
+    /// The θi rows on a uniform φ grid, which share the offset terms across φ, equal the
+    /// pointwise far field: chiang16's bit for bit, deon11's (Gaussian by recurrence along φ)
+    /// within 1e-12 relative of each lobe's largest channel (tilt, absorption, every lobe).
     #[test]
-    fn theta_i_row_is_eval_bit_for_bit() {
+    fn theta_i_row_matches_eval() {
         let mut p = params(0.3, 0.4);
         p.sigma_a = Rgb::new(0.1, 0.5, 2.0);
         p.alpha = 2f64.to_radians();
-        let models: [Box<dyn FiberModel>; 2] = [
-            Box::new(Chiang16::new(p).unwrap()),
-            Box::new(Deon11::new(p).unwrap()),
+        let models: [(Box<dyn FiberModel>, f64); 2] = [
+            (Box::new(Chiang16::new(p).unwrap()), 0.0),
+            (Box::new(Deon11::new(p).unwrap()), 1e-12),
         ];
-        for m in &models {
+        let phis: Vec<f64> = (0..65).map(|j| PI * j as f64 / 64.0).collect();
+        for (m, rel) in &models {
             for &ti in &[-1.2, 0.0, 0.7] {
-                let rows = m.theta_i_row(ti);
-                for &phi in &[0.0, 1.1, 3.0] {
-                    let row = rows.theta_o_row(phi);
+                let rows = m.theta_i_row(ti, &phis);
+                for &j in &[0, 1, 23, 50, 64] {
+                    let row = rows.theta_o_row(j);
                     for &to in &[-1.5, -0.2, 0.0, 0.9, 0.7, -0.2] {
-                        let a = Angles::new(ti, to, phi).unwrap();
-                        assert_eq!(row(to), m.eval(&a), "{} θi={ti} φ={phi} θo={to}", m.name());
+                        let a = Angles::new(ti, to, phis[j]).unwrap();
+                        let (got, want) = (row(to), m.eval(&a));
+                        if *rel == 0.0 {
+                            assert_eq!(got, want, "{} θi={ti} j={j} θo={to}", m.name());
+                        }
+                        for (g, w) in got.lobes.iter().zip(&want.lobes) {
+                            assert_eq!((g.cone, g.variance), (w.cone, w.variance));
+                            let scale = w.value.0.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+                            for c in 0..3 {
+                                let e = (g.value.0[c] - w.value.0[c]).abs();
+                                assert!(
+                                    e <= rel * scale,
+                                    "{} θi={ti} j={j} θo={to}: {g:?} vs {w:?}",
+                                    m.name()
+                                );
+                            }
+                        }
                     }
                 }
             }

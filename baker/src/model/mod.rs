@@ -133,35 +133,40 @@ pub trait FiberModel: Send + Sync {
     fn theta_o_row<'a>(&'a self, theta_i: f64, phi: f64) -> Box<dyn Fn(f64) -> Scattering + 'a> {
         pointwise_row(self, theta_i, phi)
     }
-    /// The θo rows of every φ at one θi, for the baker's moment integrals over a θi row of
-    /// nodes. Models that can share work across the φ of a row override it; its rows equal
-    /// [`FiberModel::theta_o_row`]'s.
-    fn theta_i_row<'a>(&'a self, theta_i: f64) -> Box<dyn ThetaIRow + 'a> {
-        Box::new(PointwiseThetaI::new(self, theta_i))
+    /// The θo rows of every φ of `phis` at one θi, for the baker's moment integrals over a θi
+    /// row of nodes. Models that can share work across the φ of a row override it; its rows
+    /// equal [`FiberModel::theta_o_row`]'s within rounding (the override says how closely).
+    fn theta_i_row<'a>(&'a self, theta_i: f64, phis: &'a [f64]) -> Box<dyn ThetaIRow + 'a> {
+        Box::new(PointwiseThetaI::new(self, theta_i, phis))
     }
 }
 
-/// The S(θo) rows of one θi, one per φ ([`FiberModel::theta_i_row`]).
+/// The S(θo) rows of one θi, one per φ of a list ([`FiberModel::theta_i_row`]).
 pub trait ThetaIRow {
-    /// S along θo at this θi and `phi`; the values equal [`FiberModel::eval`]'s.
-    fn theta_o_row(&self, phi: f64) -> Box<dyn Fn(f64) -> Scattering + '_>;
+    /// S along θo at this θi and the list's `j`-th φ.
+    fn theta_o_row(&self, j: usize) -> Box<dyn Fn(f64) -> Scattering + '_>;
 }
 
 /// [`FiberModel::theta_i_row`] by the model's [`FiberModel::theta_o_row`] at each φ.
 pub struct PointwiseThetaI<'a, M: ?Sized> {
     model: &'a M,
     theta_i: f64,
+    phis: &'a [f64],
 }
 
 impl<'a, M: FiberModel + ?Sized> PointwiseThetaI<'a, M> {
-    pub fn new(model: &'a M, theta_i: f64) -> Self {
-        PointwiseThetaI { model, theta_i }
+    pub fn new(model: &'a M, theta_i: f64, phis: &'a [f64]) -> Self {
+        PointwiseThetaI {
+            model,
+            theta_i,
+            phis,
+        }
     }
 }
 
 impl<M: FiberModel + ?Sized> ThetaIRow for PointwiseThetaI<'_, M> {
-    fn theta_o_row(&self, phi: f64) -> Box<dyn Fn(f64) -> Scattering + '_> {
-        self.model.theta_o_row(self.theta_i, phi)
+    fn theta_o_row(&self, j: usize) -> Box<dyn Fn(f64) -> Scattering + '_> {
+        self.model.theta_o_row(self.theta_i, self.phis[j])
     }
 }
 

@@ -90,19 +90,21 @@ pub fn lobe_form<M: FiberModel + ?Sized>(model: &M, theta_i: f64, phi: f64) -> [
         .unwrap_or_else(|| lobe_moments(model, theta_i, phi).map(|m| fit(&m)))
 }
 
-/// [`lobe_form`] at every φ of `phis` at one θi, through the model's
-/// [`FiberModel::theta_i_row`] (which may share work across the φ).
+/// [`lobe_form`] at every φ of `phis` (the uniform φ axis of a table) at one θi, through the
+/// model's [`FiberModel::theta_i_row`], which may share work across the φ (and then agrees with
+/// [`lobe_form`] within the rounding it documents).
 pub fn lobe_form_row<M: FiberModel + ?Sized>(
     model: &M,
     theta_i: f64,
     phis: &[f64],
 ) -> Vec<[LobeParams; 4]> {
-    let rows = model.theta_i_row(theta_i);
+    let rows = model.theta_i_row(theta_i, phis);
     phis.iter()
-        .map(|&phi| {
+        .enumerate()
+        .map(|(j, &phi)| {
             model
                 .lobe_params(theta_i, phi)
-                .unwrap_or_else(|| row_moments(&*rows.theta_o_row(phi), theta_i).map(|m| fit(&m)))
+                .unwrap_or_else(|| row_moments(&*rows.theta_o_row(j), theta_i).map(|m| fit(&m)))
         })
         .collect()
 }
