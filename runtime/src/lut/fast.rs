@@ -87,22 +87,35 @@ pub fn one_minus_exp_neg(x: f32) -> f32 {
     }
 }
 
+/// The polynomial Σ_k c_k t^k by Horner's rule, c_0 + t (c_1 + t (c_2 + … + t c_{N−1})),
+/// innermost first: the operations of the nested expression, in its order.
+#[inline(always)]
+fn horner<const N: usize>(t: f32, c: &[f32; N]) -> f32 {
+    let mut p = c[N - 1];
+    for &ck in c[..N - 1].iter().rev() {
+        p = ck + t * p;
+    }
+    p
+}
+
 /// asin x for |x| ≤ ½ by its Taylor series to x²¹ (truncation below 3e-9 relative at the
 /// ends of the range).
 #[inline(always)]
 fn asin_small(x: f32) -> f32 {
-    let z = x * x;
-    x * (1.0
-        + z * (1.0 / 6.0
-            + z * (3.0 / 40.0
-                + z * (5.0 / 112.0
-                    + z * (35.0 / 1152.0
-                        + z * (63.0 / 2816.0
-                            + z * (231.0 / 13312.0
-                                + z * (143.0 / 10240.0
-                                    + z * (6435.0 / 557_056.0
-                                        + z * (12155.0 / 1_245_184.0
-                                            + z * (46189.0 / 5_505_024.0)))))))))))
+    const C: [f32; 11] = [
+        1.0,
+        1.0 / 6.0,
+        3.0 / 40.0,
+        5.0 / 112.0,
+        35.0 / 1152.0,
+        63.0 / 2816.0,
+        231.0 / 13312.0,
+        143.0 / 10240.0,
+        6435.0 / 557_056.0,
+        12155.0 / 1_245_184.0,
+        46189.0 / 5_505_024.0,
+    ];
+    x * horner(x * x, &C)
 }
 
 /// asin x for x clamped to [−1, 1], to a few ulp: [`asin_small`] on [−½, ½], and above
@@ -127,18 +140,20 @@ pub fn asin(x: f32) -> f32 {
 /// (truncation below 1e-9 relative).
 #[inline(always)]
 fn log1p_small(x: f32) -> f32 {
+    const C: [f32; 10] = [
+        1.0,
+        1.0 / 3.0,
+        1.0 / 5.0,
+        1.0 / 7.0,
+        1.0 / 9.0,
+        1.0 / 11.0,
+        1.0 / 13.0,
+        1.0 / 15.0,
+        1.0 / 17.0,
+        1.0 / 19.0,
+    ];
     let z = x / (2.0 + x);
-    let z2 = z * z;
-    2.0 * z
-        * (1.0
-            + z2 * (1.0 / 3.0
-                + z2 * (1.0 / 5.0
-                    + z2 * (1.0 / 7.0
-                        + z2 * (1.0 / 9.0
-                            + z2 * (1.0 / 11.0
-                                + z2 * (1.0 / 13.0
-                                    + z2 * (1.0 / 15.0
-                                        + z2 * (1.0 / 17.0 + z2 * (1.0 / 19.0))))))))))
+    2.0 * z * horner(z * z, &C)
 }
 
 /// ln(1 + x) for x ≥ −1, to a few ulp: [`log1p_small`] for |x| ≤ ½; elsewhere y = 1 + x
